@@ -1,0 +1,21 @@
+#pragma once
+// Errors that reach the user. An InputError is bad input (file, field, value): the CLI prints
+// its one-line message and exits with code 2. Anything else is a bug or a runtime failure.
+#include <stdexcept>
+#include <string>
+
+namespace quadstep {
+
+class InputError : public std::runtime_error {
+ public:
+  explicit InputError(const std::string& msg) : std::runtime_error(msg) {}
+};
+
+// "file:line: field: problem" — the one format every input error uses. line <= 0 omits it.
+std::string input_error_message(const std::string& file, int line, const std::string& field,
+                                const std::string& problem);
+
+[[noreturn]] void throw_input_error(const std::string& file, int line, const std::string& field,
+                                    const std::string& problem);
+
+}  // namespace quadstep

@@ -1,0 +1,35 @@
+#pragma once
+// Small rotation helpers used by the planners and the controller.
+#include <algorithm>
+#include <cmath>
+
+#include "quadstep/core/types.h"
+
+namespace quadstep {
+
+inline Mat3 skew(const Vec3& v) {
+  Mat3 s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+// Rotation vector of R (the e(·) of eq. 16): axis * angle, angle in [0, π].
+inline Vec3 rotation_vector(const Mat3& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.axis() * aa.angle();
+}
+
+// Z-Y-X (yaw, pitch, roll) Euler angles <-> rotation matrix; returned as (roll, pitch, yaw).
+inline Mat3 rpy_to_matrix(const Vec3& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+      .toRotationMatrix();
+}
+inline Vec3 matrix_to_rpy(const Mat3& R) {
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return {roll, pitch, yaw};
+}
+
+}  // namespace quadstep
