@@ -85,7 +85,7 @@ endif()
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cc)
 if(app_srcs AND TARGET quadstep_eval)
   add_executable(quadstep ${app_srcs})
-  target_include_directories(quadstep PRIVATE ${CMAKE_SOURCE_DIR}/include)
+  target_include_directories(quadstep PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(quadstep PRIVATE quadstep_eval CLI11::CLI11)
   set_target_properties(quadstep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   # CLI tests run the binary itself (bad input → exit 2, subcommands, outputs).

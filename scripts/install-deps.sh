@@ -7,7 +7,8 @@ PACKAGES=(
   build-essential cmake make pkg-config git
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libmujoco-dev liboctomap-dev libalglib-dev
+  # libqhull-dev: mujoco's CMake target lists its include folder
+  libmujoco-dev libqhull-dev liboctomap-dev libalglib-dev
   libstb-dev
   xvfb xauth libglfw3-dev libgl1-mesa-dri libglx-mesa0
   clang-format

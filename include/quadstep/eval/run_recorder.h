@@ -1,0 +1,67 @@
+#pragma once
+// RunRecorder: watches every step of a closed-loop run and turns it into the run's metrics
+// (metrics.json) and time series (log.csv). It measures from the simulation (MuJoCo's contact
+// forces and actuator torques), never from what the controller believes.
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "quadstep/sim/runner.h"
+
+namespace quadstep::eval {
+
+struct RunMetrics {
+  std::string terrain, controller, planner;
+  double sim_time = 0, wall_time = 0, real_time_factor = 0;
+  double base_height_min = 0, base_height_max = 0;  // base z above the terrain under it
+  bool fell = false;
+  bool diverged = false;
+  std::string stop_reason;
+  // Tracking (only over steps where the reference is valid).
+  double com_error_mean = 0, com_error_max = 0, com_error_rms = 0;
+  // Stance-foot slip: the largest horizontal drift of a foot during one continuous contact.
+  double max_slip = 0;
+  // Steps where a measured joint torque exceeds its limit, or a measured contact force leaves
+  // its friction cone (tangential > μ·normal, 1 % tolerance for MuJoCo's soft contact).
+  long torque_limit_violations = 0;
+  long friction_cone_violations = 0;
+  double max_torque_ratio = 0;     // max |τ| / τ_max measured
+  double max_friction_ratio = 0;   // max |f_t| / (μ f_n) over loaded contacts
+  long controller_failures = 0;
+  double tick_median_us = 0, tick_max_us = 0, tick_p99_us = 0;
+  // Progress.
+  double distance_x = 0, average_speed = 0;
+  Vec3 start_base = Vec3::Zero(), end_base = Vec3::Zero();
+
+  nlohmann::json to_json() const;
+};
+
+class RunRecorder {
+ public:
+  // `log_rate_hz` rows per simulated second in log.csv (0 = no log).
+  RunRecorder(const sim::World& world, double log_rate_hz);
+  void observe(const sim::StepSample& s);
+  // Fills the metrics that need the run summary (times, fall, tick stats).
+  RunMetrics finish(const sim::RunSummary& summary, const control::ControllerStats& stats);
+  const std::string& csv() const { return csv_; }
+
+ private:
+  const sim::World& world_;
+  double log_period_ = 0.01;
+  double next_log_ = 0.0;
+  std::string csv_;
+  RunMetrics m_;
+  long steps_ = 0, com_samples_ = 0;
+  double com_err_sum_ = 0, com_err_sq_sum_ = 0;
+  bool first_ = true;
+  FootArray<bool> in_contact_{};
+  FootArray<Vec3> anchor_{};
+};
+
+// Writes metrics.json and log.csv into `dir` (created), each through a temporary name.
+void write_run_outputs(const std::filesystem::path& dir, const RunMetrics& metrics,
+                       const std::string& csv);
+
+}  // namespace quadstep::eval

@@ -1,0 +1,86 @@
+#pragma once
+// Runner: the closed loop (DESIGN.md, "Time and rates in the loop"). Physics and the joint PD at
+// the model's 1 kHz; the controller's update() at `control_rate_hz`; the reference sampled from a
+// ReferenceSource at each controller update; an optional push on the trunk. Simulated time is
+// deterministic; wall-clock time is only measured.
+#include <functional>
+#include <vector>
+
+#include "quadstep/control/controller.h"
+#include "quadstep/plan/motion_plan.h"
+#include "quadstep/sim/world.h"
+
+namespace quadstep::sim {
+
+// Where the controller's reference comes from: a fixed plan, or a planner that replans.
+class ReferenceSource {
+ public:
+  virtual ~ReferenceSource() = default;
+  virtual void reference(const control::RobotState& state, plan::Reference& ref) = 0;
+  // True once the source has nothing more to do (the goal is reached and the plan is over).
+  virtual bool finished(double t) const = 0;
+};
+
+// A fixed MotionPlan as a reference source.
+class PlanReference final : public ReferenceSource {
+ public:
+  explicit PlanReference(const plan::MotionPlan& plan) : plan_(plan) {}
+  void reference(const control::RobotState& state, plan::Reference& ref) override {
+    plan_.sample(state.t, ref);
+  }
+  bool finished(double t) const override { return t >= plan_.duration(); }
+
+ private:
+  const plan::MotionPlan& plan_;
+};
+
+struct Push {
+  double start = 0.0;     // s
+  Vec3 force = Vec3::Zero();  // N, world frame, on the trunk
+  double duration = 0.0;  // s
+};
+
+struct RunOptions {
+  double duration = 5.0;          // s of simulated time (upper bound)
+  double control_rate_hz = 250.0; // controller update() rate
+  bool stop_when_finished = true; // stop when the reference source is finished (+ settle time)
+  double settle_time = 1.0;       // s simulated after the source finished
+  std::vector<Push> pushes;
+  // Fall criteria: any non-foot robot geom touching the terrain, base lower than this above
+  // the terrain under it, or roll/pitch beyond this angle.
+  double fall_min_base_height = 0.25;
+  double fall_max_tilt = 0.8;  // rad
+};
+
+// What the loop hands to observers every physics step.
+struct StepSample {
+  const control::RobotState& state;
+  const plan::Reference& ref;
+  const VecJ& tau;
+  const World& world;
+  bool control_tick;  // the controller ran update() this step
+};
+
+struct RunSummary {
+  double sim_time = 0.0;
+  double wall_time = 0.0;
+  bool fell = false;
+  bool diverged = false;
+  std::string stop_reason;
+  std::vector<double> tick_us;  // wall time of each controller update(), µs
+};
+
+class Runner {
+ public:
+  Runner(World& world, control::Controller& controller, ReferenceSource& source);
+  // Runs from the world's current state. `observer` (optional) sees every step.
+  RunSummary run(const RunOptions& options,
+                 const std::function<void(const StepSample&)>& observer = {});
+
+ private:
+  World& world_;
+  control::Controller& controller_;
+  ReferenceSource& source_;
+};
+
+}  // namespace quadstep::sim

@@ -1,0 +1,75 @@
+#pragma once
+// World: the MuJoCo physics of one scene (the HyQ model with the terrain's geoms spliced into
+// it), stepped at the model's timestep (1 kHz). It owns its mjModel/mjData; the controller has
+// its own RobotModel, so model errors can be simulated.
+#include <mujoco/mujoco.h>
+
+#include <string>
+
+#include "quadstep/control/controller.h"
+#include "quadstep/core/types.h"
+#include "quadstep/terrain/terrain_spec.h"
+
+namespace quadstep::sim {
+
+// Per-foot contact as MuJoCo measured it: the summed force the terrain exerts on the foot
+// (world frame) and the contact normal of the largest contact.
+struct FootContact {
+  bool active = false;
+  Vec3 force = Vec3::Zero();
+  Vec3 normal = Vec3::UnitZ();
+  double friction = 0.0;
+};
+
+class World {
+ public:
+  // Builds the scene from models/hyq/hyq.xml (or `robot_xml`) and the terrain. Throws InputError.
+  World(const terrain::TerrainSpec& terrain, const std::string& robot_xml);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Puts the robot at the terrain's start pose in joint posture `q_joints`, with the lowest
+  // foot touching the ground, at rest.
+  void reset(const VecJ& q_joints);
+  // One physics step with joint torques `tau` (applied to the motor actuators).
+  void step(const VecJ& tau);
+  // An external force (N, world frame) on the trunk CoM until cleared (zero).
+  void set_trunk_force(const Vec3& force);
+
+  control::RobotState state() const;
+  double time() const { return d_->time; }
+  double timestep() const { return m_->opt.timestep; }
+  // Foot contact forces from mj_contactForce (what the terrain does to each foot) in the last step.
+  const FootArray<FootContact>& foot_contacts() const { return contacts_; }
+  // Foot sphere centres and the whole-robot CoM (world frame) at the current state.
+  Vec3 foot_position(Foot f) const;
+  Vec3 com_position() const;
+  // True if a robot geom other than a foot touches the terrain (trunk or shin on the ground).
+  bool body_contact() const;
+  // Whether the state holds NaN/Inf (MuJoCo diverged).
+  bool diverged() const;
+
+  mjModel* model() const { return m_; }
+  mjData* data() const { return d_; }
+  const terrain::TerrainSpec& terrain() const { return terrain_; }
+  // The assembled scene MJCF (for rendering and debugging).
+  const std::string& scene_xml() const { return scene_xml_; }
+
+ private:
+  const terrain::TerrainSpec& terrain_;
+  std::string scene_xml_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  int trunk_body_ = -1;
+  FootArray<int> foot_geom_{};
+  int first_robot_body_ = 1;
+  int actuator_of_joint_[kNumJoints];
+  FootArray<FootContact> contacts_;
+  void cache_foot_contacts();
+};
+
+// Splices terrain assets and geoms into a robot MJCF text. Exposed for tests.
+std::string assemble_scene(const std::string& robot_xml_text, const terrain::TerrainSpec& terrain);
+
+}  // namespace quadstep::sim

@@ -1,0 +1,152 @@
+#include "apps/commands.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "quadstep/core/config.h"
+#include "quadstep/core/error.h"
+#include "quadstep/eval/scenario.h"
+#include "quadstep/terrain/terrain_spec.h"
+
+namespace quadstep::apps {
+namespace {
+
+int g_exit_code = 0;
+
+// Options every subcommand that loads parameters shares.
+struct CommonOptions {
+  std::string config_dir;
+  std::vector<std::string> sets;
+
+  void add_to(CLI::App* cmd) {
+    cmd->add_option("--config", config_dir, "Parameter folder (default: config/ of the data root)");
+    cmd->add_option("--set", sets, "Override one parameter: section.key=value (repeatable)");
+  }
+  Config load() const {
+    Config cfg = config_dir.empty() ? Config::load_default() : Config::load_dir(config_dir);
+    for (const auto& s : sets) cfg.set(s);
+    return cfg;
+  }
+};
+
+// "T,FX,FY,DURATION" → a push on the trunk.
+sim::Push parse_push(const std::string& text) {
+  std::stringstream ss(text);
+  std::vector<double> v;
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw_input_error("--push", 0, "", "'" + text + "' is not T,FX,FY,DURATION (numbers)");
+    }
+  }
+  if (v.size() != 4 || v[3] <= 0 || v[0] < 0)
+    throw_input_error("--push", 0, "", "'" + text + "' is not T,FX,FY,DURATION with T >= 0, DURATION > 0");
+  sim::Push p;
+  p.start = v[0];
+  p.force = Vec3(v[1], v[2], 0.0);
+  p.duration = v[3];
+  return p;
+}
+
+void print_metrics_line(const eval::RunMetrics& m) {
+  std::printf("%-16s fell=%-5s base height %.3f..%.3f m  RTF %.1f  sim %.2f s  (%s)\n",
+              m.terrain.c_str(), m.fell ? "true" : "false", m.base_height_min, m.base_height_max,
+              m.real_time_factor, m.sim_time, m.stop_reason.c_str());
+}
+
+void add_run(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "Simulate the robot on a terrain in closed loop and write "
+                                        "metrics.json and log.csv");
+  static eval::ScenarioOptions opt;
+  static CommonOptions common;
+  static std::string out_dir;
+  static std::vector<std::string> pushes;
+  static double wbc_rate = 0.0;
+  static double goal = NAN;
+  cmd->add_option("--terrain", opt.terrain, "Built-in terrain name (see `quadstep terrains`) or a YAML file")
+      ->required();
+  cmd->add_option("--controller", opt.controller, "stand (joint PD + gravity compensation placeholder)")
+      ->capture_default_str();
+  cmd->add_option("--planner", opt.planner, "none (stand still)")->capture_default_str();
+  cmd->add_option("--duration", opt.duration, "Simulated seconds (upper bound)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--goal", goal, "Goal x in metres (default: the terrain's goal)");
+  cmd->add_option("--push", pushes, "Push on the trunk: T,FX,FY,DURATION (s, N, N, s); repeatable");
+  cmd->add_option("--wbc-rate", wbc_rate, "Controller update rate in Hz (default: sim.control_rate_hz)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", out_dir, "Output folder for metrics.json and log.csv")->required();
+  common.add_to(cmd);
+  cmd->callback([] {
+    const Config cfg = common.load();
+    for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
+    if (wbc_rate > 0) opt.control_rate_hz = wbc_rate;
+    if (std::isfinite(goal)) opt.goal_x = goal;
+    const eval::ScenarioResult r = eval::run_scenario(opt, cfg);
+    eval::write_run_outputs(out_dir, r.metrics, r.csv);
+    print_metrics_line(r.metrics);
+    std::printf("wrote %s/metrics.json and log.csv\n", out_dir.c_str());
+    // A run whose robot fell is a failed run: exit code 3 (bad input is 2).
+    g_exit_code = r.metrics.fell ? 3 : 0;
+  });
+}
+
+void add_terrains(CLI::App& app) {
+  auto* cmd = app.add_subcommand("terrains", "List the built-in terrains with a one-line description");
+  cmd->callback([] {
+    for (const auto& name : terrain::TerrainSpec::builtin_names()) {
+      const terrain::TerrainSpec t = terrain::TerrainSpec::load(name);
+      std::printf("%-16s %s\n", name.c_str(), t.description().c_str());
+    }
+  });
+}
+
+void add_demo(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "The main scenario: HyQ standing 5 s on every built-in "
+                                         "terrain, as a table");
+  static CommonOptions common;
+  static double duration = 5.0;
+  static std::string out_dir = "out/demo";
+  cmd->add_option("--duration", duration, "Simulated seconds per terrain")->check(CLI::PositiveNumber);
+  cmd->add_option("--out", out_dir, "Output folder (one subfolder per terrain)")->capture_default_str();
+  common.add_to(cmd);
+  cmd->callback([] {
+    const Config cfg = common.load();
+    std::printf("%-16s %-10s %-12s %-12s %-8s %s\n", "terrain", "controller", "base h min", "base h max",
+                "RTF", "fell");
+    int fails = 0;
+    for (const auto& name : terrain::TerrainSpec::builtin_names()) {
+      eval::ScenarioOptions opt;
+      opt.terrain = name;
+      opt.duration = duration;
+      const eval::ScenarioResult r = eval::run_scenario(opt, cfg);
+      eval::write_run_outputs(std::filesystem::path(out_dir) / name, r.metrics, r.csv);
+      std::printf("%-16s %-10s %-12.3f %-12.3f %-8.1f %s\n", name.c_str(), "stand",
+                  r.metrics.base_height_min, r.metrics.base_height_max, r.metrics.real_time_factor,
+                  r.metrics.fell ? "FELL" : "no");
+      std::fflush(stdout);
+      fails += r.metrics.fell ? 1 : 0;
+    }
+    std::printf("%s\n", fails == 0 ? "all terrains: standing, none fell" : "some runs fell");
+    g_exit_code = fails == 0 ? 0 : 3;
+  });
+}
+
+}  // namespace
+
+void register_commands(CLI::App& app) {
+  add_run(app);
+  add_terrains(app);
+  add_demo(app);
+}
+
+int exit_code() { return g_exit_code; }
+
+}  // namespace quadstep::apps

@@ -1,0 +1,164 @@
+#include "quadstep/eval/run_recorder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "quadstep/core/math.h"
+#include "quadstep/core/paths.h"
+
+namespace quadstep::eval {
+
+nlohmann::json RunMetrics::to_json() const {
+  return {{"terrain", terrain},
+          {"controller", controller},
+          {"planner", planner},
+          {"sim_time_s", sim_time},
+          {"wall_time_s", wall_time},
+          {"real_time_factor", real_time_factor},
+          {"base_height_min_m", base_height_min},
+          {"base_height_max_m", base_height_max},
+          {"fell", fell},
+          {"diverged", diverged},
+          {"stop_reason", stop_reason},
+          {"com_error_mean_m", com_error_mean},
+          {"com_error_rms_m", com_error_rms},
+          {"com_error_max_m", com_error_max},
+          {"max_stance_slip_m", max_slip},
+          {"torque_limit_violations", torque_limit_violations},
+          {"friction_cone_violations", friction_cone_violations},
+          {"max_torque_ratio", max_torque_ratio},
+          {"max_friction_ratio", max_friction_ratio},
+          {"controller_failures", controller_failures},
+          {"controller_tick_us", {{"median", tick_median_us}, {"p99", tick_p99_us}, {"max", tick_max_us}}},
+          {"distance_x_m", distance_x},
+          {"average_speed_mps", average_speed},
+          {"start_base", {start_base.x(), start_base.y(), start_base.z()}},
+          {"end_base", {end_base.x(), end_base.y(), end_base.z()}}};
+}
+
+RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz) : world_(world) {
+  log_period_ = log_rate_hz > 0 ? 1.0 / log_rate_hz : -1.0;
+  if (log_period_ > 0) {
+    csv_ =
+        "t,base_x,base_y,base_z,roll,pitch,yaw,com_x,com_y,com_z,com_ref_x,com_ref_y,com_ref_z,"
+        "contact_lf,contact_rf,contact_lh,contact_rh";
+    for (Foot f : kFeet)
+      for (const char* j : {"haa", "hfe", "kfe"})
+        csv_ += ",tau_" + std::string(foot_name(f)) + "_" + j;
+    for (Foot f : kFeet) csv_ += ",fz_" + std::string(foot_name(f));
+    csv_ += "\n";
+  }
+}
+
+void RunRecorder::observe(const sim::StepSample& s) {
+  const control::RobotState& st = s.state;
+  const double ground = world_.terrain().height(st.q[0], st.q[1]);
+  const double base_h = st.q[2] - (std::isfinite(ground) ? ground : 0.0);
+  if (first_) {
+    m_.base_height_min = m_.base_height_max = base_h;
+    m_.start_base = st.q.head<3>();
+    first_ = false;
+  }
+  m_.base_height_min = std::min(m_.base_height_min, base_h);
+  m_.base_height_max = std::max(m_.base_height_max, base_h);
+  m_.end_base = st.q.head<3>();
+  ++steps_;
+
+  // CoM tracking against the reference the controller was given.
+  const Vec3 com = world_.com_position();
+  if ((s.ref.phase_index >= 0)) {
+    const double e = (com - s.ref.com_pos).norm();
+    com_err_sum_ += e;
+    com_err_sq_sum_ += e * e;
+    ++com_samples_;
+    m_.com_error_max = std::max(m_.com_error_max, e);
+  }
+
+  // Measured torques (actuator forces) against the model's limits.
+  const mjModel* m = world_.model();
+  const mjData* d = world_.data();
+  bool torque_violation = false;
+  for (int a = 0; a < m->nu; ++a) {
+    const double limit = m->actuator_ctrlrange[2 * a + 1];
+    const double ratio = std::abs(d->actuator_force[a]) / limit;
+    m_.max_torque_ratio = std::max(m_.max_torque_ratio, ratio);
+    torque_violation |= ratio > 1.0 + 1e-9;
+  }
+  m_.torque_limit_violations += torque_violation ? 1 : 0;
+
+  // Friction cones and slip from the contacts MuJoCo solved.
+  const auto& contacts = world_.foot_contacts();
+  bool cone_violation = false;
+  for (Foot f : kFeet) {
+    const sim::FootContact& c = contacts[idx(f)];
+    const Vec3 p = world_.foot_position(f);
+    if (c.active && c.force.dot(c.normal) > 5.0) {
+      const double fn = c.force.dot(c.normal);
+      const double ft = (c.force - fn * c.normal).norm();
+      const double ratio = ft / (c.friction * fn);
+      m_.max_friction_ratio = std::max(m_.max_friction_ratio, ratio);
+      cone_violation |= ratio > 1.01;
+      if (!in_contact_[idx(f)]) anchor_[idx(f)] = p;
+      m_.max_slip = std::max(m_.max_slip, (p - anchor_[idx(f)]).head<2>().norm());
+      in_contact_[idx(f)] = true;
+    } else {
+      in_contact_[idx(f)] = false;
+    }
+  }
+  m_.friction_cone_violations += cone_violation ? 1 : 0;
+
+  if (log_period_ > 0 && st.t + 1e-9 >= next_log_) {
+    next_log_ += log_period_;
+    const Vec3 rpy = matrix_to_rpy(Quat(st.q[3], st.q[4], st.q[5], st.q[6]).toRotationMatrix());
+    char buf[128];
+    auto add = [&](double v) {
+      std::snprintf(buf, sizeof(buf), ",%.6g", v);
+      csv_ += buf;
+    };
+    std::snprintf(buf, sizeof(buf), "%.4f", st.t);
+    csv_ += buf;
+    for (int i = 0; i < 3; ++i) add(st.q[i]);
+    for (int i = 0; i < 3; ++i) add(rpy[i]);
+    for (int i = 0; i < 3; ++i) add(com[i]);
+    for (int i = 0; i < 3; ++i) add((s.ref.phase_index >= 0) ? s.ref.com_pos[i] : NAN);
+    for (Foot f : kFeet) add(contacts[idx(f)].active ? 1 : 0);
+    for (int a = 0; a < m->nu; ++a) add(d->actuator_force[a]);
+    for (Foot f : kFeet) add(contacts[idx(f)].force.z());
+    csv_ += "\n";
+  }
+}
+
+RunMetrics RunRecorder::finish(const sim::RunSummary& summary,
+                               const control::ControllerStats& stats) {
+  m_.sim_time = summary.sim_time;
+  m_.wall_time = summary.wall_time;
+  m_.real_time_factor = summary.wall_time > 0 ? summary.sim_time / summary.wall_time : 0;
+  m_.fell = summary.fell;
+  m_.diverged = summary.diverged;
+  m_.stop_reason = summary.stop_reason;
+  m_.controller_failures = stats.failures;
+  if (com_samples_ > 0) {
+    m_.com_error_mean = com_err_sum_ / com_samples_;
+    m_.com_error_rms = std::sqrt(com_err_sq_sum_ / com_samples_);
+  }
+  std::vector<double> ticks = summary.tick_us;
+  if (!ticks.empty()) {
+    std::sort(ticks.begin(), ticks.end());
+    m_.tick_median_us = ticks[ticks.size() / 2];
+    m_.tick_p99_us = ticks[std::min(ticks.size() - 1, ticks.size() * 99 / 100)];
+    m_.tick_max_us = ticks.back();
+  }
+  m_.distance_x = m_.end_base.x() - m_.start_base.x();
+  m_.average_speed = m_.sim_time > 0 ? m_.distance_x / m_.sim_time : 0;
+  return m_;
+}
+
+void write_run_outputs(const std::filesystem::path& dir, const RunMetrics& metrics,
+                       const std::string& csv) {
+  std::filesystem::create_directories(dir);
+  if (!csv.empty()) write_file_atomic(dir / "log.csv", csv);
+  write_file_atomic(dir / "metrics.json", metrics.to_json().dump(2) + "\n");
+}
+
+}  // namespace quadstep::eval

@@ -1,0 +1,212 @@
+#include "quadstep/sim/world.h"
+
+#include <cmath>
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "quadstep/core/error.h"
+
+namespace quadstep::sim {
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw_input_error(path, 0, "", "cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+std::string assemble_scene(const std::string& robot, const terrain::TerrainSpec& terrain) {
+  std::string xml = robot;
+  // Terrain geoms go first in the worldbody, assets into the robot's <asset> (or a new one).
+  const size_t wb = xml.find("<worldbody>");
+  if (wb == std::string::npos) throw InputError("robot MJCF: no <worldbody> to add terrain to");
+  xml.insert(wb + std::string("<worldbody>").size(), "\n" + terrain.mjcf_worldbody() + "\n");
+  const std::string assets = terrain.mjcf_assets();
+  if (!assets.empty()) {
+    const size_t as = xml.find("</asset>");
+    if (as != std::string::npos)
+      xml.insert(as, assets + "\n");
+    else
+      xml.insert(xml.find("<worldbody>"), "<asset>\n" + assets + "\n</asset>\n");
+  }
+  return xml;
+}
+
+World::World(const terrain::TerrainSpec& terrain, const std::string& robot_xml)
+    : terrain_(terrain) {
+  scene_xml_ = assemble_scene(read_text(robot_xml), terrain);
+  // Load from memory through MuJoCo's virtual file system; the struct is large, keep it on the heap.
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* kName = "quadstep_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(scene_xml_.size())) != 0)
+    throw InputError("scene: MuJoCo VFS is full");
+  const int fi = mj_findFileVFS(vfs.get(), kName);
+  std::memcpy(vfs->filedata[fi], scene_xml_.data(), scene_xml_.size());
+  char err[1024] = "";
+  m_ = mj_loadXML(kName, vfs.get(), err, sizeof(err));
+  mj_deleteVFS(vfs.get());
+  if (m_ == nullptr)
+    throw InputError(robot_xml + " + terrain '" + terrain.name() + "': MuJoCo: " + err);
+  // Height fields: MuJoCo 2.2.2 has no inline elevation data, so copy the samples in.
+  for (const auto& hf : terrain.mjcf_hfield_data()) {
+    const int id = mj_name2id(m_, mjOBJ_HFIELD, hf.name.c_str());
+    if (id < 0 || m_->hfield_nrow[id] * m_->hfield_ncol[id] != static_cast<int>(hf.data.size()))
+      throw InputError("terrain '" + terrain.name() + "': height field '" + hf.name +
+                       "' does not match its asset");
+    std::copy(hf.data.begin(), hf.data.end(), m_->hfield_data + m_->hfield_adr[id]);
+  }
+  d_ = mj_makeData(m_);
+
+  trunk_body_ = mj_name2id(m_, mjOBJ_BODY, "trunk");
+  if (trunk_body_ < 0) throw InputError(robot_xml + ": no body named 'trunk'");
+  first_robot_body_ = trunk_body_;
+  for (Foot f : kFeet) {
+    const std::string n = std::string(foot_name(f)) + "_foot";
+    foot_geom_[idx(f)] = mj_name2id(m_, mjOBJ_GEOM, n.c_str());
+    if (foot_geom_[idx(f)] < 0) throw InputError(robot_xml + ": no geom named '" + n + "'");
+  }
+  // Map each joint (LF..RH × HAA, HFE, KFE) to the motor that drives it.
+  static constexpr const char* kJoint[3] = {"haa", "hfe", "kfe"};
+  for (Foot f : kFeet)
+    for (int k = 0; k < 3; ++k) {
+      const std::string jn = std::string(foot_name(f)) + "_" + kJoint[k] + "_joint";
+      const int jid = mj_name2id(m_, mjOBJ_JOINT, jn.c_str());
+      int act = -1;
+      for (int a = 0; a < m_->nu; ++a)
+        if (m_->actuator_trntype[a] == mjTRN_JOINT && m_->actuator_trnid[2 * a] == jid) act = a;
+      if (jid < 0 || act < 0) throw InputError(robot_xml + ": no motor for joint '" + jn + "'");
+      actuator_of_joint_[3 * idx(f) + k] = act;
+    }
+}
+
+World::~World() {
+  if (d_) mj_deleteData(d_);
+  if (m_) mj_deleteModel(m_);
+}
+
+void World::reset(const VecJ& q_joints) {
+  mj_resetData(m_, d_);
+  const double yaw = terrain_.start().yaw;
+  d_->qpos[0] = terrain_.start().x;
+  d_->qpos[1] = terrain_.start().y;
+  d_->qpos[2] = 0.0;
+  d_->qpos[3] = std::cos(yaw / 2);
+  d_->qpos[4] = 0;
+  d_->qpos[5] = 0;
+  d_->qpos[6] = std::sin(yaw / 2);
+  for (int j = 0; j < kNumJoints; ++j) d_->qpos[7 + j] = q_joints[j];
+  mj_kinematics(m_, d_);
+  // Lift the base so that the lowest foot sphere just touches the terrain under it.
+  double lift = -1e9;
+  for (Foot f : kFeet) {
+    const int g = foot_geom_[idx(f)];
+    const double* p = d_->geom_xpos + 3 * g;
+    const double ground = terrain_.height(p[0], p[1]);
+    if (std::isfinite(ground)) lift = std::max(lift, ground + m_->geom_size[3 * g] - p[2]);
+  }
+  d_->qpos[2] = (lift > -1e8 ? lift : 0.6) + 1e-4;
+  mj_forward(m_, d_);
+  cache_foot_contacts();
+  mj_step1(m_, d_);
+}
+
+// The step is split as MuJoCo recommends for control: after mj_step1 every kinematic quantity
+// (and the contact list) belongs to the current state, so the controller and the observers read
+// a consistent snapshot; the contact forces solved in mj_step2 are cached before moving on.
+void World::step(const VecJ& tau) {
+  for (int j = 0; j < kNumJoints; ++j) d_->ctrl[actuator_of_joint_[j]] = tau[j];
+  mj_step2(m_, d_);
+  cache_foot_contacts();
+  mj_step1(m_, d_);
+}
+
+Vec3 World::foot_position(Foot f) const {
+  const double* p = d_->geom_xpos + 3 * foot_geom_[idx(f)];
+  return {p[0], p[1], p[2]};
+}
+
+Vec3 World::com_position() const {
+  const double* c = d_->subtree_com + 3 * trunk_body_;
+  return {c[0], c[1], c[2]};
+}
+
+void World::set_trunk_force(const Vec3& force) {
+  for (int k = 0; k < 3; ++k) d_->xfrc_applied[6 * trunk_body_ + k] = force[k];
+}
+
+control::RobotState World::state() const {
+  control::RobotState s;
+  s.t = d_->time;
+  for (int i = 0; i < kNq; ++i) s.q[i] = d_->qpos[i];
+  for (int i = 0; i < kNv; ++i) s.v[i] = d_->qvel[i];
+  return s;
+}
+
+void World::cache_foot_contacts() {
+  FootArray<FootContact>& out = contacts_;
+  out = FootArray<FootContact>{};
+  FootArray<double> best{};
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    for (Foot f : kFeet) {
+      const int g = foot_geom_[idx(f)];
+      if (c.geom1 != g && c.geom2 != g) continue;
+      mjtNum cf[6];
+      mj_contactForce(m_, d_, i, cf);
+      // cf is in the contact frame (rows of c.frame: normal, tangent1, tangent2); the normal points
+      // from geom1 to geom2, so cf is the force on geom2. Flip it when the foot is geom1.
+      const Vec3 n(c.frame[0], c.frame[1], c.frame[2]);
+      const Vec3 t1(c.frame[3], c.frame[4], c.frame[5]);
+      const Vec3 t2(c.frame[6], c.frame[7], c.frame[8]);
+      Vec3 force = cf[0] * n + cf[1] * t1 + cf[2] * t2;
+      Vec3 normal = n;
+      if (c.geom1 == g) {
+        force = -force;
+        normal = -normal;
+      }
+      FootContact& fc = out[idx(f)];
+      fc.active = true;
+      fc.force += force;
+      if (cf[0] > best[idx(f)]) {
+        best[idx(f)] = cf[0];
+        fc.normal = normal;
+        fc.friction = c.friction[0];
+      }
+    }
+  }
+}
+
+bool World::body_contact() const {
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    for (int g : {c.geom1, c.geom2}) {
+      const int body = m_->geom_bodyid[g];
+      if (body < first_robot_body_) continue;  // a terrain (world) geom
+      bool is_foot = false;
+      for (Foot f : kFeet) is_foot |= (g == foot_geom_[idx(f)]);
+      if (!is_foot) return true;
+    }
+  }
+  return false;
+}
+
+bool World::diverged() const {
+  // MuJoCo resets the state itself on a bad qpos/qvel/qacc and only leaves a warning behind.
+  for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC})
+    if (d_->warning[w].number > 0) return true;
+  for (int i = 0; i < m_->nq; ++i)
+    if (!std::isfinite(d_->qpos[i])) return true;
+  for (int i = 0; i < m_->nv; ++i)
+    if (!std::isfinite(d_->qvel[i])) return true;
+  return false;
+}
+
+}  // namespace quadstep::sim
