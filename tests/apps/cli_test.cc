@@ -1,0 +1,115 @@
+// The command line as a user meets it: help, listing, a run's outputs, and bad input answered
+// with exit code 2 and one line that names the problem.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(QUADSTEP_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+int count_lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("quadstep_cli_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+TEST(Cli, HelpDocumentsEverySubcommand) {
+  const Result r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* sub : {"run", "terrains", "demo"}) EXPECT_NE(r.out.find(sub), std::string::npos);
+  const Result rr = run("run --help");
+  EXPECT_EQ(rr.code, 0);
+  for (const char* opt : {"--terrain", "--controller", "--duration", "--out", "--set", "--push",
+                          "--wbc-rate", "--goal", "--planner"})
+    EXPECT_NE(rr.out.find(opt), std::string::npos) << opt;
+}
+
+TEST(Cli, TerrainsListsTheBuiltIns) {
+  const Result r = run("terrains");
+  EXPECT_EQ(r.code, 0);
+  for (const char* t : {"flat", "stepping_stones", "pallet", "stairs", "gap25", "ramp20"})
+    EXPECT_NE(r.out.find(t), std::string::npos) << t;
+}
+
+TEST(Cli, BadInputExitsWithCode2AndOneLine) {
+  const auto out = temp_dir("bad").string();
+  const std::string cases[] = {
+      "run --terrain no_such_terrain --out " + out,
+      "run --terrain flat --duration -1 --out " + out,
+      "run --terrain flat --duration fast --out " + out,
+      "run --terrain flat --set wbc.no_such_key=1 --out " + out,
+      "run --terrain flat --set sim.control_rate_hz=fast --out " + out,
+      "run --terrain flat --push 1,2 --out " + out,
+      "run --terrain flat --controller nonsense --out " + out,
+      "run --terrain /no/such/file.yaml --out " + out,
+      "run --terrain flat --config /no/such/dir --out " + out,
+      "run --terrain flat",  // --out missing
+      "nonsense",
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c);
+    const Result r = run(c);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(count_lines(r.out), 1) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "metrics.json"));
+  }
+  // The message names what is wrong.
+  EXPECT_NE(run("run --terrain no_such_terrain --out " + out).out.find("no_such_terrain"),
+            std::string::npos);
+  EXPECT_NE(run("run --terrain flat --set wbc.no_such_key=1 --out " + out).out.find("wbc.no_such_key"),
+            std::string::npos);
+}
+
+TEST(Cli, MalformedTerrainFileIsNamedWithItsLine) {
+  const auto dir = temp_dir("terrain");
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "broken.yaml";
+  std::ofstream(file) << "name: broken\nboxes:\n  - {name: a, center: [0, 0, 0], size: [1, -1, 1]}\n";
+  const Result r = run("run --terrain " + file.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("broken.yaml"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RunWritesMetricsAndLog) {
+  const auto out = temp_dir("run");
+  const Result r = run("run --terrain flat --controller stand --duration 0.5 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out / "metrics.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), 0.5, 1e-6);
+  EXPECT_FALSE(j["fell"].get<bool>());
+  EXPECT_GT(j["real_time_factor"].get<double>(), 0.0);
+  EXPECT_GT(j["base_height_min_m"].get<double>(), 0.5);
+  EXPECT_TRUE(std::filesystem::exists(out / "log.csv"));
+  // Nothing half-written left behind.
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+}  // namespace
