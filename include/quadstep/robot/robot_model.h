@@ -92,6 +92,15 @@ class RobotModel {
   VecV h_;
   // scratch buffers (row-major MuJoCo output)
   Eigen::Matrix<double, 3, kNv, Eigen::RowMajor> jac_rm_;
+  // Leg geometry of the analytic leg FK/IK, read from the model and checked against MuJoCo's FK
+  // at load: HAA origin in the base frame, side (+1 left, -1 right), knee direction (sign of
+  // the KFE range), hip / thigh / shin lengths.
+  FootArray<Vec3> haa_origin_;
+  FootArray<double> side_sign_{}, knee_sign_{};
+  double l_hip_ = 0, l_thigh_ = 0, l_shin_ = 0;
+  // HyQ's joint velocity limit (fact sheet), used when the MJCF has no
+  // <numeric name="joint_velocity_limit"> (MuJoCo itself has no velocity limit).
+  static constexpr double kDefaultVelocityLimit = 12.0;  // rad/s
 };
 
 }  // namespace quadstep::robot
