@@ -1,0 +1,177 @@
+#pragma once
+// TerrainSpec: a benchmark terrain read from YAML (terrains/*.yaml), made of boxes, ramps and
+// height fields. It is the ground truth: exact height/normal queries (highest top surface wins,
+// as in the authors' terrain generator, reference/terrains.md §1), the exact height-deviation
+// costmap (Sec. III-A 1, Table I) and the MJCF geometry of the simulated scene.
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "quadstep/core/types.h"
+#include "quadstep/terrain/features.h"
+#include "quadstep/terrain/terrain_model.h"
+
+namespace quadstep::terrain {
+
+// A solid box; its top face is the walking surface.
+struct BoxElement {
+  std::string name;
+  Vec3 center = Vec3::Zero();
+  Vec3 size = Vec3::Zero();  // full extents (lx, ly, lz) in the box frame
+  double yaw = 0.0;          // [rad] about +z (the YAML field is yaw_deg)
+};
+
+// A ramp: a plane rising along its local +x, solid below for `thickness`. In MJCF it is a box
+// whose top face is the plane; its end faces are perpendicular to the slope, so at the high end
+// the solid reaches thickness * |sin(angle)| past the edge in plan view, below the edge (height()
+// includes that sliver; put a platform there to hide it).
+struct RampElement {
+  std::string name;
+  Vec3 from = Vec3::Zero();  // centre of the start edge (the bottom edge when angle > 0)
+  double length = 0.0;       // [m] along the slope direction, in plan view
+  double width = 0.0;        // [m]
+  double angle = 0.0;        // [rad] + = rising along local +x (YAML: angle_deg)
+  double yaw = 0.0;          // [rad] (YAML: yaw_deg)
+  double thickness = 0.0;    // [m] measured perpendicular to the ramp plane
+};
+
+// A height field: rows along +y (row 0 at the lowest y), cols along +x (col 0 at the lowest x),
+// surface z = base_z + heights[row * cols + col], bilinear between samples. This is MuJoCo's
+// hfield layout, so the data copies into mjModel::hfield_data directly.
+struct HeightFieldElement {
+  std::string name;
+  Vec2 center = Vec2::Zero();
+  Vec2 size = Vec2::Zero();  // full extents (lx, ly)
+  double base_z = 0.0;
+  int rows = 0;
+  int cols = 0;
+  std::vector<double> heights;
+  double thickness = 0.1;  // solid below the lowest sample (MuJoCo's hfield base)
+};
+
+// Plan-view extent.
+struct Bounds {
+  double min_x = 0.0, max_x = 0.0, min_y = 0.0, max_y = 0.0;
+};
+
+// Robot base start pose in the plane.
+struct StartPose {
+  double x = 0.0, y = 0.0, yaw = 0.0;  // yaw [rad] (YAML: start.yaw_deg)
+};
+
+// Height-field data for MuJoCo 2.2.2, whose <hfield> has no inline `elevation` attribute: after
+// mj_loadXML, copy `data` (normalized to [0, 1], row-major) into
+// m->hfield_data + m->hfield_adr[mj_name2id(m, mjOBJ_HFIELD, name.c_str())].
+struct MjcfHfieldData {
+  std::string name;  // the <hfield> asset name
+  int rows = 0;
+  int cols = 0;
+  std::vector<float> data;
+};
+
+class TerrainSpec : public TerrainModel {
+ public:
+  // Default-stance foot positions in the base frame used by the start-area check (HyQ: feet at
+  // about (±0.37, ±0.33), order LF, RF, LH, RH).
+  static constexpr double kStanceHalfLength = 0.37;
+  static constexpr double kStanceHalfWidth = 0.33;
+  // Resolution of the precomputed exact costmap (the paper's 2 cm grid, Sec. III-A).
+  static constexpr double kCostCellSize = 0.02;
+  // Prefix of every terrain geom, material and hfield name in the MJCF, so they cannot clash
+  // with the robot's names: element "floor" becomes geom "terrain_floor".
+  static constexpr const char* kMjcfPrefix = "terrain_";
+
+  // A path to a .yaml/.yml file, or a built-in name resolved to data_path("terrains/NAME.yaml").
+  // Throws InputError ("file:line: field: problem"); an unknown name lists the built-ins.
+  static TerrainSpec load(const std::string& name_or_path);
+  // Parses YAML text; `file_label` names the source in error messages.
+  static TerrainSpec parse(const std::string& yaml_text, const std::string& file_label);
+  // Stems of data_path("terrains")/*.yaml, sorted.
+  static std::vector<std::string> builtin_names();
+
+  // ---- TerrainModel: exact queries ----
+  // Highest top surface covering (x, y); NaN where nothing covers the point.
+  double height(double x, double y) const override;
+  // Upward unit normal of that surface; +z where nothing covers the point.
+  Vec3 normal(double x, double y) const override;
+  // Height-deviation cost in [0, 1] from the precomputed 2 cm grid (bilinear); 1 off the terrain.
+  double cost(double x, double y) const override;
+  bool known(double x, double y) const override { return !std::isnan(height(x, y)); }
+
+  // ---- the spec itself ----
+  const std::string& name() const { return name_; }
+  const std::string& description() const { return description_; }
+  const std::string& source() const { return source_; }
+  const std::string& file() const { return file_; }
+  double friction() const { return friction_; }
+  const StartPose& start() const { return start_; }
+  const Vec2& goal() const { return goal_; }
+  std::optional<double> min_allowed_height() const { return min_allowed_height_; }
+  const std::vector<BoxElement>& boxes() const { return boxes_; }
+  const std::vector<RampElement>& ramps() const { return ramps_; }
+  const std::vector<HeightFieldElement>& heightfields() const { return heightfields_; }
+  const Bounds& bounds() const { return bounds_; }
+  // World xy of the four default-stance feet at the start pose (LF, RF, LH, RH).
+  FootArray<Vec2> start_footprint() const;
+
+  // ---- exact costmap ----
+  // Recomputes the costmap with other feature parameters (the spec's min_allowed_height, if set,
+  // replaces p.min_allowed_height).
+  void set_cost_params(const HeightDeviationParams& p);
+  const HeightDeviationParams& cost_params() const { return cost_params_; }
+  // The grid behind cost(): cell (ix, iy) is centred at (origin.x + ix * kCostCellSize, ...),
+  // values at index iy * nx + ix.
+  const std::vector<float>& cost_grid() const { return cost_grid_; }
+  int cost_grid_nx() const { return grid_nx_; }
+  int cost_grid_ny() const { return grid_ny_; }
+  Vec2 cost_grid_origin() const { return grid_origin_; }
+
+  // ---- MJCF for the MuJoCo scene (all geoms group 0, contype/conaffinity 1) ----
+  // Materials and <hfield> entries, for the model's <asset>.
+  std::string mjcf_assets() const;
+  // One geom per element, for the model's <worldbody>.
+  std::string mjcf_worldbody() const;
+  // A complete model with only the terrain (tests, viewer).
+  std::string mjcf_standalone() const;
+  // Height-field samples to copy into the loaded model (see MjcfHfieldData).
+  std::vector<MjcfHfieldData> mjcf_hfield_data() const;
+
+ private:
+  TerrainSpec() = default;
+  // Derived data: element caches, bounds, costmap.
+  void finalize();
+  void build_cost_grid();
+  // Index of the element with the highest top at (x, y) and that top; kind: 0 box, 1 ramp,
+  // 2 hfield, 3 the end face at a ramp's high edge, -1 none.
+  struct Hit {
+    int kind = -1;
+    int index = -1;
+    double z = 0.0;
+  };
+  Hit top_at(double x, double y) const;
+
+  // Per-element cache for fast queries: plan-view AABB and yaw cos/sin.
+  struct Cache {
+    double min_x, max_x, min_y, max_y;
+    double c, s;
+  };
+
+  std::string name_, description_, source_, file_;
+  double friction_ = 0.7;
+  StartPose start_;
+  Vec2 goal_ = Vec2::Zero();
+  std::optional<double> min_allowed_height_;
+  std::vector<BoxElement> boxes_;
+  std::vector<RampElement> ramps_;
+  std::vector<HeightFieldElement> heightfields_;
+  std::vector<Cache> box_cache_, ramp_cache_, hfield_cache_;
+  Bounds bounds_;
+
+  HeightDeviationParams cost_params_;
+  std::vector<float> cost_grid_;
+  int grid_nx_ = 0, grid_ny_ = 0;
+  Vec2 grid_origin_ = Vec2::Zero();
+};
+
+}  // namespace quadstep::terrain

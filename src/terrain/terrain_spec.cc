@@ -1,0 +1,646 @@
+#include "quadstep/terrain/terrain_spec.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include "quadstep/core/error.h"
+#include "quadstep/core/paths.h"
+
+namespace quadstep::terrain {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDeg = std::numbers::pi / 180.0;
+// Points this close to an element's edge still count as on it (edges are sharp otherwise).
+constexpr double kEdgeEps = 1e-9;
+// Ramps steeper than this make no sense for a walking robot and give degenerate boxes.
+constexpr double kMaxRampAngleDeg = 60.0;
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
+
+// ---- strict YAML reading: every error names file, line and field ----
+
+// The entries of one YAML mapping, keyed by name, with the mapping's path for messages.
+struct Fields {
+  YAML::Node map;
+  std::string path;  // "" at top level, else "start." / "boxes[2]."
+  std::map<std::string, YAML::Node> entries;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& field,
+                         const std::string& problem) const {
+    throw_input_error(file_, n.Mark().line + 1, field, problem);
+  }
+
+  // Reads a mapping, rejecting duplicate keys and keys not in `allowed`.
+  Fields fields(const YAML::Node& map, const std::string& field,
+                std::initializer_list<std::string_view> allowed) const {
+    if (!map.IsMap()) fail(map, field, "must be a mapping");
+    Fields f{map, field.empty() ? "" : field + ".", {}};
+    for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) fail(kv.first, field, "has a non-scalar key");
+      const std::string key = kv.first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(kv.first, f.path + key, "unknown field (allowed: " + list + ")");
+      }
+      if (f.entries.count(key)) fail(kv.first, f.path + key, "appears twice");
+      f.entries.emplace(key, kv.second);
+    }
+    return f;
+  }
+
+  const YAML::Node* optional(const Fields& f, const std::string& key) const {
+    const auto it = f.entries.find(key);
+    return it == f.entries.end() ? nullptr : &it->second;
+  }
+  const YAML::Node& required(const Fields& f, const std::string& key) const {
+    const auto it = f.entries.find(key);
+    if (it == f.entries.end()) fail(f.map, f.path + key, "missing required field");
+    return it->second;
+  }
+
+  double number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(n, field, "must be a number");
+    double v;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, field, "must be a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(n, field, "must be finite");
+    return v;
+  }
+  double positive(const YAML::Node& n, const std::string& field) const {
+    const double v = number(n, field);
+    if (!(v > 0.0)) fail(n, field, "must be positive, got " + num(v));
+    return v;
+  }
+  int count(const YAML::Node& n, const std::string& field, int min) const {
+    if (!n.IsScalar()) fail(n, field, "must be an integer");
+    int v;
+    try {
+      v = n.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(n, field, "must be an integer, got '" + n.Scalar() + "'");
+    }
+    if (v < min) fail(n, field, "must be at least " + std::to_string(min));
+    return v;
+  }
+  std::string text(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(n, field, "must be a string");
+    return n.Scalar();
+  }
+  std::vector<double> list(const YAML::Node& n, const std::string& field, size_t size) const {
+    if (!n.IsSequence() || n.size() != size)
+      fail(n, field, "must be a list of " + std::to_string(size) + " numbers");
+    std::vector<double> out;
+    for (size_t i = 0; i < size; ++i)
+      out.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+  // A list of mappings (a missing or empty entry is an empty list).
+  std::vector<YAML::Node> items(const YAML::Node* n, const std::string& field) const {
+    std::vector<YAML::Node> out;
+    if (n == nullptr || n->IsNull()) return out;
+    if (!n->IsSequence()) fail(*n, field, "must be a list");
+    for (const auto& item : *n) out.push_back(item);
+    return out;
+  }
+
+ private:
+  std::string file_;
+};
+
+// Element names end up in MJCF names and error messages: keep them simple.
+bool valid_name(const std::string& s) {
+  if (s.empty()) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+  });
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.9g", v == 0.0 ? 0.0 : v);  // no "-0"
+  return buf;
+}
+std::string fmt3(double a, double b, double c) { return fmt(a) + " " + fmt(b) + " " + fmt(c); }
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw_input_error(p.string(), 0, "", "cannot be read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Loading
+
+std::vector<std::string> TerrainSpec::builtin_names() {
+  std::vector<std::string> names;
+  const auto dir = data_path("terrains");
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".yaml")
+      names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TerrainSpec TerrainSpec::load(const std::string& name_or_path) {
+  // A path (has a folder or a YAML extension) is read as is; anything else is a built-in name.
+  const std::filesystem::path p(name_or_path);
+  const bool is_path = name_or_path.find('/') != std::string::npos || p.extension() == ".yaml" ||
+                       p.extension() == ".yml";
+  if (is_path) return parse(read_file(p), p.string());
+  const auto file = data_path("terrains/" + name_or_path + ".yaml");
+  if (!std::filesystem::is_regular_file(file)) {
+    std::string list;
+    for (const auto& n : builtin_names()) list += (list.empty() ? "" : ", ") + n;
+    throw_input_error("terrain", 0, name_or_path,
+                      "unknown terrain (built-in: " + list + "; or give a path to a .yaml file)");
+  }
+  return parse(read_file(file), file.string());
+}
+
+TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& file_label) {
+  const Reader r(file_label);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw_input_error(file_label, e.mark.line + 1, "", "malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) r.fail(root, "", "the top level must be a mapping");
+
+  TerrainSpec t;
+  t.file_ = file_label;
+  const Fields top = r.fields(root, "",
+                              {"name", "description", "source", "friction", "start", "goal",
+                               "min_allowed_height", "boxes", "ramps", "heightfields"});
+  t.name_ = r.text(r.required(top, "name"), "name");
+  t.description_ = r.text(r.required(top, "description"), "description");
+  if (t.description_.find('\n') != std::string::npos)
+    r.fail(r.required(top, "description"), "description", "must be one line");
+  t.source_ = r.text(r.required(top, "source"), "source");
+  if (const auto* n = r.optional(top, "friction")) t.friction_ = r.positive(*n, "friction");
+  if (const auto* n = r.optional(top, "min_allowed_height"))
+    t.min_allowed_height_ = r.number(*n, "min_allowed_height");
+
+  const YAML::Node& start_node = r.required(top, "start");
+  {
+    const Fields f = r.fields(start_node, "start", {"x", "y", "yaw_deg"});
+    t.start_.x = r.number(r.required(f, "x"), "start.x");
+    t.start_.y = r.number(r.required(f, "y"), "start.y");
+    if (const auto* n = r.optional(f, "yaw_deg"))
+      t.start_.yaw = r.number(*n, "start.yaw_deg") * kDeg;
+  }
+  const YAML::Node& goal_node = r.required(top, "goal");
+  {
+    const Fields f = r.fields(goal_node, "goal", {"x", "y"});
+    t.goal_ = {r.number(r.required(f, "x"), "goal.x"), r.number(r.required(f, "y"), "goal.y")};
+  }
+
+  // Element names must be unique across all lists (they name the MJCF geoms).
+  std::set<std::string> names;
+  auto read_name = [&](const Fields& f, const std::string& field) {
+    const YAML::Node& n = r.required(f, "name");
+    std::string s = r.text(n, field + ".name");
+    if (!valid_name(s)) r.fail(n, field + ".name", "must be letters, digits, '_', '-' or '.'");
+    if (!names.insert(s).second) r.fail(n, field + ".name", "'" + s + "' is used twice");
+    return s;
+  };
+
+  const auto boxes = r.items(r.optional(top, "boxes"), "boxes");
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const std::string field = "boxes[" + std::to_string(i) + "]";
+    const Fields f = r.fields(boxes[i], field, {"name", "center", "size", "yaw_deg"});
+    BoxElement b;
+    b.name = read_name(f, field);
+    const auto c = r.list(r.required(f, "center"), field + ".center", 3);
+    b.center = {c[0], c[1], c[2]};
+    const YAML::Node& sn = r.required(f, "size");
+    const auto s = r.list(sn, field + ".size", 3);
+    for (int k = 0; k < 3; ++k)
+      if (!(s[k] > 0.0))
+        r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));
+    b.size = {s[0], s[1], s[2]};
+    if (const auto* n = r.optional(f, "yaw_deg")) b.yaw = r.number(*n, field + ".yaw_deg") * kDeg;
+    t.boxes_.push_back(b);
+  }
+
+  const auto ramps = r.items(r.optional(top, "ramps"), "ramps");
+  for (size_t i = 0; i < ramps.size(); ++i) {
+    const std::string field = "ramps[" + std::to_string(i) + "]";
+    const Fields f = r.fields(
+        ramps[i], field, {"name", "from", "length", "width", "angle_deg", "yaw_deg", "thickness"});
+    RampElement m;
+    m.name = read_name(f, field);
+    const auto p = r.list(r.required(f, "from"), field + ".from", 3);
+    m.from = {p[0], p[1], p[2]};
+    m.length = r.positive(r.required(f, "length"), field + ".length");
+    m.width = r.positive(r.required(f, "width"), field + ".width");
+    const YAML::Node& an = r.required(f, "angle_deg");
+    const double a = r.number(an, field + ".angle_deg");
+    if (std::abs(a) > kMaxRampAngleDeg)
+      r.fail(an, field + ".angle_deg", "must be within ±" + num(kMaxRampAngleDeg) + " degrees");
+    m.angle = a * kDeg;
+    if (const auto* n = r.optional(f, "yaw_deg")) m.yaw = r.number(*n, field + ".yaw_deg") * kDeg;
+    m.thickness = r.positive(r.required(f, "thickness"), field + ".thickness");
+    t.ramps_.push_back(m);
+  }
+
+  const auto hfields = r.items(r.optional(top, "heightfields"), "heightfields");
+  for (size_t i = 0; i < hfields.size(); ++i) {
+    const std::string field = "heightfields[" + std::to_string(i) + "]";
+    const Fields f =
+        r.fields(hfields[i], field,
+                 {"name", "center", "size", "base_z", "rows", "cols", "heights", "thickness"});
+    HeightFieldElement h;
+    h.name = read_name(f, field);
+    const auto c = r.list(r.required(f, "center"), field + ".center", 2);
+    h.center = {c[0], c[1]};
+    const YAML::Node& sn = r.required(f, "size");
+    const auto s = r.list(sn, field + ".size", 2);
+    for (int k = 0; k < 2; ++k)
+      if (!(s[k] > 0.0))
+        r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));
+    h.size = {s[0], s[1]};
+    h.base_z = r.number(r.required(f, "base_z"), field + ".base_z");
+    h.rows = r.count(r.required(f, "rows"), field + ".rows", 2);
+    h.cols = r.count(r.required(f, "cols"), field + ".cols", 2);
+    if (static_cast<long>(h.rows) * h.cols > 4'000'000)
+      r.fail(r.required(f, "rows"), field + ".rows", "rows * cols is too large");
+    const YAML::Node& hn = r.required(f, "heights");
+    const size_t expected = static_cast<size_t>(h.rows) * h.cols;
+    if (!hn.IsSequence() || hn.size() != expected)
+      r.fail(hn, field + ".heights",
+             "must be a list of rows * cols = " + std::to_string(expected) + " numbers" +
+                 (hn.IsSequence() ? ", got " + std::to_string(hn.size()) : ""));
+    h.heights = r.list(hn, field + ".heights", expected);
+    if (const auto* n = r.optional(f, "thickness"))
+      h.thickness = r.positive(*n, field + ".thickness");
+    t.heightfields_.push_back(h);
+  }
+
+  if (t.boxes_.empty() && t.ramps_.empty() && t.heightfields_.empty())
+    r.fail(root, "boxes", "the terrain has no element (boxes, ramps or heightfields)");
+
+  t.finalize();
+
+  // The robot must start standing: every default-stance foot on a surface (and an allowed one).
+  static const char* const kFootNames[] = {"LF", "RF", "LH", "RH"};
+  const auto feet = t.start_footprint();
+  for (int k = 0; k < kNumLegs; ++k) {
+    const double h = t.height(feet[k].x(), feet[k].y());
+    const std::string where = std::string(kFootNames[k]) + " foot at (" + num(feet[k].x()) + ", " +
+                              num(feet[k].y()) + ")";
+    if (std::isnan(h))
+      r.fail(start_node, "start", "start area not on ground: the " + where + " is off the terrain");
+    if (t.min_allowed_height_ && h < *t.min_allowed_height_)
+      r.fail(start_node, "start",
+             "start area not on ground: the " + where + " is at z = " + num(h) +
+                 ", below min_allowed_height " + num(*t.min_allowed_height_));
+  }
+  if (!t.known(t.goal_.x(), t.goal_.y()))
+    r.fail(goal_node, "goal",
+           "the goal (" + num(t.goal_.x()) + ", " + num(t.goal_.y()) + ") is off the terrain");
+
+  t.build_cost_grid();
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Derived data
+
+void TerrainSpec::finalize() {
+  bounds_ = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  auto grow = [this](const Cache& c) {
+    bounds_.min_x = std::min(bounds_.min_x, c.min_x);
+    bounds_.max_x = std::max(bounds_.max_x, c.max_x);
+    bounds_.min_y = std::min(bounds_.min_y, c.min_y);
+    bounds_.max_y = std::max(bounds_.max_y, c.max_y);
+  };
+  // Plan-view AABB of a rectangle given by its corners in world xy.
+  auto aabb = [](std::initializer_list<Vec2> corners, double c, double s) {
+    Cache k{std::numeric_limits<double>::infinity(),
+            -std::numeric_limits<double>::infinity(),
+            std::numeric_limits<double>::infinity(),
+            -std::numeric_limits<double>::infinity(),
+            c,
+            s};
+    for (const Vec2& p : corners) {
+      k.min_x = std::min(k.min_x, p.x() - kEdgeEps);
+      k.max_x = std::max(k.max_x, p.x() + kEdgeEps);
+      k.min_y = std::min(k.min_y, p.y() - kEdgeEps);
+      k.max_y = std::max(k.max_y, p.y() + kEdgeEps);
+    }
+    return k;
+  };
+  box_cache_.clear();
+  for (const auto& b : boxes_) {
+    const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+    const double hx = b.size.x() / 2, hy = b.size.y() / 2;
+    const double ex = std::abs(c) * hx + std::abs(s) * hy, ey = std::abs(s) * hx + std::abs(c) * hy;
+    box_cache_.push_back(aabb(
+        {{b.center.x() - ex, b.center.y() - ey}, {b.center.x() + ex, b.center.y() + ey}}, c, s));
+    grow(box_cache_.back());
+  }
+  ramp_cache_.clear();
+  for (const auto& m : ramps_) {
+    const double c = std::cos(m.yaw), s = std::sin(m.yaw);
+    const Vec2 o = m.from.head<2>(), u(c, s), v(-s, c);
+    // Plan extent: the top face plus the end face of the MJCF box at the high end.
+    const double hw = m.width / 2, over = m.thickness * std::abs(std::sin(m.angle));
+    const double u0 = m.angle < 0 ? -over : 0.0, u1 = m.angle > 0 ? m.length + over : m.length;
+    ramp_cache_.push_back(
+        aabb({o + u0 * u + hw * v, o + u0 * u - hw * v, o + u1 * u + hw * v, o + u1 * u - hw * v},
+             c, s));
+    grow(ramp_cache_.back());
+  }
+  hfield_cache_.clear();
+  for (const auto& h : heightfields_) {
+    hfield_cache_.push_back(aabb({h.center - h.size / 2, h.center + h.size / 2}, 1.0, 0.0));
+    grow(hfield_cache_.back());
+  }
+}
+
+FootArray<Vec2> TerrainSpec::start_footprint() const {
+  const double c = std::cos(start_.yaw), s = std::sin(start_.yaw);
+  FootArray<Vec2> feet;
+  for (const Foot f : kFeet) {
+    const double bx = is_front(f) ? kStanceHalfLength : -kStanceHalfLength;
+    const double by = is_left(f) ? kStanceHalfWidth : -kStanceHalfWidth;
+    feet[idx(f)] = {start_.x + c * bx - s * by, start_.y + s * bx + c * by};
+  }
+  return feet;
+}
+
+void TerrainSpec::set_cost_params(const HeightDeviationParams& p) {
+  cost_params_ = p;
+  build_cost_grid();
+}
+
+void TerrainSpec::build_cost_grid() {
+  // The exact costmap (Sec. III-A 1): exact heights sampled on a 2 cm grid aligned with the
+  // world origin, then the height-deviation feature of every cell. One cell of margin around
+  // the terrain so the edge cells see the unknown outside.
+  if (min_allowed_height_) cost_params_.min_allowed_height = *min_allowed_height_;
+  const double res = kCostCellSize;
+  const long ix0 = static_cast<long>(std::floor(bounds_.min_x / res)) - 1;
+  const long iy0 = static_cast<long>(std::floor(bounds_.min_y / res)) - 1;
+  const long ix1 = static_cast<long>(std::ceil(bounds_.max_x / res)) + 1;
+  const long iy1 = static_cast<long>(std::ceil(bounds_.max_y / res)) + 1;
+  grid_nx_ = static_cast<int>(ix1 - ix0 + 1);
+  grid_ny_ = static_cast<int>(iy1 - iy0 + 1);
+  grid_origin_ = {ix0 * res, iy0 * res};
+  std::vector<float> heights(static_cast<size_t>(grid_nx_) * grid_ny_);
+  for (int iy = 0; iy < grid_ny_; ++iy)
+    for (int ix = 0; ix < grid_nx_; ++ix)
+      heights[static_cast<size_t>(iy) * grid_nx_ + ix] =
+          static_cast<float>(height((ix0 + ix) * res, (iy0 + iy) * res));
+  cost_grid_.assign(heights.size(), 1.0f);
+  height_deviation_cost_layer(heights, grid_nx_, grid_ny_, res, cost_params_, cost_grid_);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Exact queries
+
+TerrainSpec::Hit TerrainSpec::top_at(double x, double y) const {
+  Hit best;
+  best.z = -std::numeric_limits<double>::infinity();
+  // Boxes: the top face, in the box frame rotated by yaw.
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    const Cache& k = box_cache_[i];
+    if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) continue;
+    const BoxElement& b = boxes_[i];
+    const double dx = x - b.center.x(), dy = y - b.center.y();
+    const double lx = k.c * dx + k.s * dy, ly = -k.s * dx + k.c * dy;
+    if (std::abs(lx) > b.size.x() / 2 + kEdgeEps || std::abs(ly) > b.size.y() / 2 + kEdgeEps)
+      continue;
+    const double z = b.center.z() + b.size.z() / 2;
+    if (z > best.z) best = {0, static_cast<int>(i), z};
+  }
+  // Ramps: the plane z = from.z + u tan(angle) over 0 <= u <= length, |v| <= width / 2. The MJCF
+  // box's end faces are perpendicular to the slope, so at the high end the solid reaches
+  // thickness * |sin(angle)| further in plan view below the top edge: that sliver is part of
+  // the ground truth too (kind 3), so height() matches what the simulator's rays hit.
+  for (size_t i = 0; i < ramps_.size(); ++i) {
+    const Cache& k = ramp_cache_[i];
+    if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) continue;
+    const RampElement& m = ramps_[i];
+    const double dx = x - m.from.x(), dy = y - m.from.y();
+    const double u = k.c * dx + k.s * dy, v = -k.s * dx + k.c * dy;
+    if (std::abs(v) > m.width / 2 + kEdgeEps) continue;
+    if (u >= -kEdgeEps && u <= m.length + kEdgeEps) {
+      const double z = m.from.z() + std::clamp(u, 0.0, m.length) * std::tan(m.angle);
+      if (z > best.z) best = {1, static_cast<int>(i), z};
+      continue;
+    }
+    // Beyond the high edge: the end face falls at cot(|angle|) per metre.
+    const double du = m.angle > 0 ? u - m.length : -u;
+    const double sa = std::abs(std::sin(m.angle));
+    if (sa == 0.0 || du < 0.0 || du > m.thickness * sa) continue;
+    const double z_edge = m.from.z() + (m.angle > 0 ? m.length * std::tan(m.angle) : 0.0);
+    const double z = z_edge - du * std::cos(m.angle) / sa;
+    if (z > best.z) best = {3, static_cast<int>(i), z};
+  }
+  // Height fields: bilinear between samples.
+  for (size_t i = 0; i < heightfields_.size(); ++i) {
+    const Cache& k = hfield_cache_[i];
+    if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) continue;
+    const HeightFieldElement& h = heightfields_[i];
+    const double fc =
+        std::clamp((x - (h.center.x() - h.size.x() / 2)) / h.size.x(), 0.0, 1.0) * (h.cols - 1);
+    const double fr =
+        std::clamp((y - (h.center.y() - h.size.y() / 2)) / h.size.y(), 0.0, 1.0) * (h.rows - 1);
+    const int c0 = std::min(static_cast<int>(fc), h.cols - 2);
+    const int r0 = std::min(static_cast<int>(fr), h.rows - 2);
+    const double tc = fc - c0, tr = fr - r0;
+    const double* row0 = &h.heights[static_cast<size_t>(r0) * h.cols];
+    const double* row1 = row0 + h.cols;
+    const double z = h.base_z + (1 - tr) * ((1 - tc) * row0[c0] + tc * row0[c0 + 1]) +
+                     tr * ((1 - tc) * row1[c0] + tc * row1[c0 + 1]);
+    if (z > best.z) best = {2, static_cast<int>(i), z};
+  }
+  return best;
+}
+
+double TerrainSpec::height(double x, double y) const {
+  const Hit hit = top_at(x, y);
+  return hit.kind < 0 ? kNaN : hit.z;
+}
+
+Vec3 TerrainSpec::normal(double x, double y) const {
+  const Hit hit = top_at(x, y);
+  switch (hit.kind) {
+    case 1: {
+      // Ramp: the plane normal (-sin a, 0, cos a) in the ramp frame, turned by the yaw.
+      const RampElement& m = ramps_[hit.index];
+      const Cache& k = ramp_cache_[hit.index];
+      const double sa = std::sin(m.angle), ca = std::cos(m.angle);
+      return {-sa * k.c, -sa * k.s, ca};
+    }
+    case 2: {
+      // Height field: the gradient of the bilinear patch under (x, y).
+      const HeightFieldElement& h = heightfields_[hit.index];
+      const double sx = h.size.x() / (h.cols - 1), sy = h.size.y() / (h.rows - 1);
+      const double fc = std::clamp((x - (h.center.x() - h.size.x() / 2)) / sx, 0.0,
+                                   static_cast<double>(h.cols - 1));
+      const double fr = std::clamp((y - (h.center.y() - h.size.y() / 2)) / sy, 0.0,
+                                   static_cast<double>(h.rows - 1));
+      const int c0 = std::min(static_cast<int>(fc), h.cols - 2);
+      const int r0 = std::min(static_cast<int>(fr), h.rows - 2);
+      const double tc = fc - c0, tr = fr - r0;
+      const double* row0 = &h.heights[static_cast<size_t>(r0) * h.cols];
+      const double* row1 = row0 + h.cols;
+      const double dzdx =
+          ((1 - tr) * (row0[c0 + 1] - row0[c0]) + tr * (row1[c0 + 1] - row1[c0])) / sx;
+      const double dzdy =
+          ((1 - tc) * (row1[c0] - row0[c0]) + tc * (row1[c0 + 1] - row0[c0 + 1])) / sy;
+      return Vec3(-dzdx, -dzdy, 1.0).normalized();
+    }
+    case 3: {
+      // The ramp box's end face at the high end: its normal is the slope direction.
+      const RampElement& m = ramps_[hit.index];
+      const Cache& k = ramp_cache_[hit.index];
+      const double sa = std::abs(std::sin(m.angle));
+      const double cu = m.angle > 0 ? std::cos(m.angle) : -std::cos(m.angle);
+      return {cu * k.c, cu * k.s, sa};
+    }
+    default:
+      return Vec3::UnitZ();  // box tops, and no surface at all
+  }
+}
+
+double TerrainSpec::cost(double x, double y) const {
+  // Bilinear lookup in the precomputed grid; cells outside it are unknown (cost 1).
+  const double fx = (x - grid_origin_.x()) / kCostCellSize;
+  const double fy = (y - grid_origin_.y()) / kCostCellSize;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx <= grid_nx_ - 1 && fy <= grid_ny_ - 1)) return 1.0;
+  const int ix = std::min(static_cast<int>(fx), grid_nx_ - 2);
+  const int iy = std::min(static_cast<int>(fy), grid_ny_ - 2);
+  const double tx = fx - ix, ty = fy - iy;
+  const float* c0 = &cost_grid_[static_cast<size_t>(iy) * grid_nx_ + ix];
+  const float* c1 = c0 + grid_nx_;
+  return (1 - ty) * ((1 - tx) * c0[0] + tx * c0[1]) + ty * ((1 - tx) * c1[0] + tx * c1[1]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// MJCF
+
+namespace {
+
+// Neutral colours per element kind (boxes grey, ramps blue-grey, height fields green-grey).
+constexpr const char* kMatBox = "terrain_mat_box";
+constexpr const char* kMatRamp = "terrain_mat_ramp";
+constexpr const char* kMatHfield = "terrain_mat_hfield";
+
+std::string quat_attr(const Quat& q) {
+  return fmt(q.w()) + " " + fmt(q.x()) + " " + fmt(q.y()) + " " + fmt(q.z());
+}
+
+// Elevation range of a height field: MuJoCo scales [0, 1] data by size[2] above the geom origin.
+std::pair<double, double> hfield_range(const HeightFieldElement& h) {
+  const auto [lo, hi] = std::minmax_element(h.heights.begin(), h.heights.end());
+  return {*lo, *hi};
+}
+double hfield_elevation(const HeightFieldElement& h) {
+  const auto [lo, hi] = hfield_range(h);
+  return hi - lo > 1e-9 ? hi - lo : 1.0;  // a flat field: any positive scale, data all 0
+}
+
+}  // namespace
+
+std::string TerrainSpec::mjcf_assets() const {
+  std::string s;
+  s += "<material name=\"" + std::string(kMatBox) + "\" rgba=\"0.62 0.62 0.6 1\"/>\n";
+  s += "<material name=\"" + std::string(kMatRamp) + "\" rgba=\"0.56 0.6 0.66 1\"/>\n";
+  s += "<material name=\"" + std::string(kMatHfield) + "\" rgba=\"0.56 0.62 0.54 1\"/>\n";
+  for (const auto& h : heightfields_) {
+    // No `elevation` attribute in MuJoCo 2.2.2: the data comes from mjcf_hfield_data().
+    s += "<hfield name=\"" + std::string(kMjcfPrefix) + h.name + "\" nrow=\"" +
+         std::to_string(h.rows) + "\" ncol=\"" + std::to_string(h.cols) + "\" size=\"" +
+         fmt(h.size.x() / 2) + " " + fmt(h.size.y() / 2) + " " + fmt(hfield_elevation(h)) + " " +
+         fmt(h.thickness) + "\"/>\n";
+  }
+  return s;
+}
+
+std::string TerrainSpec::mjcf_worldbody() const {
+  const std::string common = " friction=\"" + fmt(friction_) +
+                             " 0.005 0.0001\" group=\"0\" contype=\"1\" conaffinity=\"1\"/>\n";
+  std::string s;
+  for (const auto& b : boxes_) {
+    const Quat q(Eigen::AngleAxisd(b.yaw, Vec3::UnitZ()));
+    s += "<geom name=\"" + std::string(kMjcfPrefix) + b.name + "\" type=\"box\" pos=\"" +
+         fmt3(b.center.x(), b.center.y(), b.center.z()) + "\" size=\"" +
+         fmt3(b.size.x() / 2, b.size.y() / 2, b.size.z() / 2) + "\" quat=\"" + quat_attr(q) +
+         "\" material=\"" + kMatBox + "\"" + common;
+  }
+  for (const auto& m : ramps_) {
+    // A box tilted by -angle about its y axis, whose top face is the ramp plane: the top face
+    // centre lies at half the length up the slope, the box centre half a thickness below it.
+    const Quat q(Eigen::AngleAxisd(m.yaw, Vec3::UnitZ()) *
+                 Eigen::AngleAxisd(-m.angle, Vec3::UnitY()));
+    const Vec3 top = m.from + q * Vec3(m.length / 2 / std::cos(m.angle), 0.0, 0.0);
+    const Vec3 centre = top - q * Vec3(0.0, 0.0, m.thickness / 2);
+    s += "<geom name=\"" + std::string(kMjcfPrefix) + m.name + "\" type=\"box\" pos=\"" +
+         fmt3(centre.x(), centre.y(), centre.z()) + "\" size=\"" +
+         fmt3(m.length / 2 / std::cos(m.angle), m.width / 2, m.thickness / 2) + "\" quat=\"" +
+         quat_attr(q) + "\" material=\"" + kMatRamp + "\"" + common;
+  }
+  for (const auto& h : heightfields_) {
+    // The geom origin is at the lowest sample; MuJoCo puts the base below it.
+    const double z0 = h.base_z + hfield_range(h).first;
+    s += "<geom name=\"" + std::string(kMjcfPrefix) + h.name + "\" type=\"hfield\" hfield=\"" +
+         kMjcfPrefix + h.name + "\" pos=\"" + fmt3(h.center.x(), h.center.y(), z0) +
+         "\" material=\"" + kMatHfield + "\"" + common;
+  }
+  return s;
+}
+
+std::string TerrainSpec::mjcf_standalone() const {
+  return "<mujoco model=\"terrain_" + name_ + "\">\n<asset>\n" + mjcf_assets() +
+         "</asset>\n<worldbody>\n<light pos=\"0 0 5\" dir=\"0 0 -1\" directional=\"true\"/>\n" +
+         mjcf_worldbody() + "</worldbody>\n</mujoco>\n";
+}
+
+std::vector<MjcfHfieldData> TerrainSpec::mjcf_hfield_data() const {
+  std::vector<MjcfHfieldData> out;
+  for (const auto& h : heightfields_) {
+    const double lo = hfield_range(h).first, scale = hfield_elevation(h);
+    MjcfHfieldData d{kMjcfPrefix + h.name, h.rows, h.cols, {}};
+    d.data.reserve(h.heights.size());
+    for (const double v : h.heights) d.data.push_back(static_cast<float>((v - lo) / scale));
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+}  // namespace quadstep::terrain
