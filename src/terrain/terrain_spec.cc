@@ -340,11 +340,12 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
 void TerrainSpec::finalize() {
   bounds_ = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  // The bounds are the exact union; the caches carry the edge tolerance.
   auto grow = [this](const Cache& c) {
-    bounds_.min_x = std::min(bounds_.min_x, c.min_x);
-    bounds_.max_x = std::max(bounds_.max_x, c.max_x);
-    bounds_.min_y = std::min(bounds_.min_y, c.min_y);
-    bounds_.max_y = std::max(bounds_.max_y, c.max_y);
+    bounds_.min_x = std::min(bounds_.min_x, c.min_x + kEdgeEps);
+    bounds_.max_x = std::max(bounds_.max_x, c.max_x - kEdgeEps);
+    bounds_.min_y = std::min(bounds_.min_y, c.min_y + kEdgeEps);
+    bounds_.max_y = std::max(bounds_.max_y, c.max_y - kEdgeEps);
   };
   // Plan-view AABB of a rectangle given by its corners in world xy.
   auto aabb = [](std::initializer_list<Vec2> corners, double c, double s) {

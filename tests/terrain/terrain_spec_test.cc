@@ -71,7 +71,7 @@ TEST(TerrainSpec, EveryBuiltinLoadsWithStartAndGoalOnGround) {
     // Ground extends at least a body length past the goal and behind the start.
     EXPECT_TRUE(t.known(t.goal().x() + 0.7, t.goal().y()));
     EXPECT_TRUE(t.known(t.start().x - 0.6, t.start().y));
-    EXPECT_LE(t.bounds().min_x, t.start().x - 0.6);
+    EXPECT_LE(t.bounds().min_x, t.start().x - 0.6 + 1e-9);
   }
   // Loading by path works too.
   EXPECT_EQ(TerrainSpec::load("terrains/gap25.yaml").name(), "gap25");
@@ -101,7 +101,9 @@ TEST(TerrainSpec, FlatHeightNormalCostAndOutside) {
   EXPECT_TRUE(std::isnan(t.height(0.0, -1.6)));
   EXPECT_FALSE(t.known(10.0, 0.0));
   EXPECT_DOUBLE_EQ(t.cost(10.0, 0.0), 1.0);
-  EXPECT_DOUBLE_EQ(t.bounds().min_x, -2.4 - 1e-9);
+  EXPECT_DOUBLE_EQ(t.bounds().min_x, -2.4);
+  EXPECT_DOUBLE_EQ(t.bounds().max_x, 3.58);
+  EXPECT_DOUBLE_EQ(t.bounds().max_y, 1.5);
 }
 
 TEST(TerrainSpec, SteppingStonesTopsAndYaw) {
