@@ -72,9 +72,10 @@ void add_run(CLI::App& app) {
   static double goal = NAN;
   cmd->add_option("--terrain", opt.terrain, "Built-in terrain name (see `quadstep terrains`) or a YAML file")
       ->required();
-  cmd->add_option("--controller", opt.controller, "stand (joint PD + gravity compensation placeholder)")
+  cmd->add_option("--controller", opt.controller,
+                  "wbc (whole-body QP controller) or stand (joint PD + gravity compensation placeholder)")
       ->capture_default_str();
-  cmd->add_option("--planner", opt.planner, "none (stand still)")->capture_default_str();
+  cmd->add_option("--planner", opt.planner, "none (stand still) or scripted (crawl to --goal)")->capture_default_str();
   cmd->add_option("--duration", opt.duration, "Simulated seconds (upper bound)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

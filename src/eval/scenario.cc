@@ -1,72 +1,118 @@
 #include "quadstep/eval/scenario.h"
 
-#include <memory>
-
 #include "quadstep/control/stand_controller.h"
+#include "quadstep/control/whole_body_controller.h"
 #include "quadstep/core/error.h"
+#include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/plan/motion_plan.h"
-#include "quadstep/robot/robot_model.h"
 #include "quadstep/sim/runner.h"
-#include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::eval {
 namespace {
 
-// Holds the current pose: the reference of a robot that stands still where it started.
+// No reference at all: the stand controller holds its default posture.
 class HoldReference final : public sim::ReferenceSource {
  public:
-  void reference(const control::RobotState&, plan::Reference& ref) override { ref = plan::Reference{}; }
+  void reference(const control::RobotState&, plan::Reference& ref) override {
+    ref = plan::Reference{};
+  }
   bool finished(double) const override { return false; }
 };
 
 }  // namespace
 
-ScenarioResult run_scenario(const ScenarioOptions& opt, const Config& cfg) {
-  const terrain::TerrainSpec terrain = terrain::TerrainSpec::load(opt.terrain);
+Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
+    : opt_(opt), cfg_(cfg), terrain_(terrain::TerrainSpec::load(opt.terrain)) {
   const std::string robot_xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
-  sim::World world(terrain, robot_xml);
-  robot::RobotModel model(robot_xml);
-  world.reset(model.default_posture());
+  world_ = std::make_unique<sim::World>(terrain_, robot_xml);
+  model_ = std::make_unique<robot::RobotModel>(robot_xml);
+  world_->reset(model_->default_posture());
 
-  std::unique_ptr<control::Controller> controller;
+  control_rate_hz_ = opt.control_rate_hz.value_or(cfg.get_positive("sim.control_rate_hz"));
+  if (control_rate_hz_ > 1000.0 || control_rate_hz_ <= 0.0)
+    throw_input_error("--wbc-rate", 0, "", "must be in (0, 1000] Hz (the physics rate is 1 kHz)");
+
   if (opt.controller == "stand") {
-    controller = std::make_unique<control::StandController>(
-        model, control::JointPdGains::from_config(cfg, "stand"));
+    controller_ = std::make_unique<control::StandController>(
+        *model_, control::JointPdGains::from_config(cfg, "stand"));
+  } else if (opt.controller == "wbc") {
+    controller_ = std::make_unique<control::WholeBodyController>(
+        *model_, terrain_, control::WbcParams::from_config(cfg), 1.0 / control_rate_hz_);
   } else {
-    throw_input_error("--controller", 0, "", "unknown controller '" + opt.controller +
-                                                 "' (choose: stand)");
+    throw_input_error("--controller", 0, "",
+                      "unknown controller '" + opt.controller + "' (choose: stand, wbc)");
   }
+  if (opt.planner != "none" && opt.planner != "scripted")
+    throw_input_error("--planner", 0, "",
+                      "unknown planner '" + opt.planner + "' (choose: none, scripted)");
+  if (opt.planner == "scripted" && opt.controller != "wbc")
+    throw_input_error("--planner", 0, "", "the scripted crawl needs --controller wbc");
+}
 
-  std::unique_ptr<sim::ReferenceSource> source;
-  if (opt.planner == "none") {
-    source = std::make_unique<HoldReference>();
-  } else {
-    throw_input_error("--planner", 0, "", "unknown planner '" + opt.planner + "' (choose: none)");
+Scenario::~Scenario() = default;
+
+planners::CrawlStart Scenario::crawl_start() {
+  const control::RobotState s = world_->state();
+  model_->update(s.q, s.v);
+  planners::CrawlStart start;
+  start.t0 = s.t;
+  start.com = model_->com_position();
+  start.base_rpy = matrix_to_rpy(model_->base_rotation());
+  for (Foot f : kFeet) start.feet[idx(f)] = model_->foot_position(f);
+  return start;
+}
+
+void Scenario::set_plan(plan::MotionPlan plan) {
+  plan_ = std::move(plan);
+  have_plan_ = true;
+}
+
+ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& observer) {
+  // The reference: a given plan, the scripted crawl to the goal, or (WBC) standing still.
+  if (!have_plan_ && opt_.controller == "wbc") {
+    const planners::ScriptedCrawl crawl(planners::CrawlParams::from_config(cfg_));
+    if (opt_.planner == "scripted") {
+      const double goal = opt_.goal_x.value_or(terrain_.goal().x());
+      plan_ = crawl.plan(crawl_start(), goal, terrain_);
+    } else {
+      plan_ = crawl.standing_plan(crawl_start(), opt_.duration);
+    }
+    have_plan_ = true;
   }
+  HoldReference hold;
+  sim::PlanReference from_plan(plan_);
+  sim::ReferenceSource& source =
+      have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan) : hold;
 
   sim::RunOptions run;
-  run.duration = opt.duration;
-  run.control_rate_hz = opt.control_rate_hz.value_or(cfg.get_positive("sim.control_rate_hz"));
-  if (run.control_rate_hz > 1000.0)
-    throw_input_error("--wbc-rate", 0, "", "at most 1000 Hz (the physics rate)");
-  run.settle_time = cfg.get<double>("sim.settle_time");
-  run.fall_min_base_height = cfg.get<double>("sim.fall_min_base_height");
-  run.fall_max_tilt = cfg.get_positive("sim.fall_max_tilt");
-  run.pushes = opt.pushes;
-  run.stop_when_finished = opt.planner != "none";
+  run.duration = opt_.duration;
+  run.control_rate_hz = control_rate_hz_;
+  run.settle_time = cfg_.get<double>("sim.settle_time");
+  run.fall_min_base_height = cfg_.get<double>("sim.fall_min_base_height");
+  run.fall_max_tilt = cfg_.get_positive("sim.fall_max_tilt");
+  run.pushes = opt_.pushes;
+  run.stop_when_finished = opt_.planner != "none";
 
-  RunRecorder recorder(world, opt.log ? cfg.get<double>("sim.log_rate_hz") : 0.0);
-  sim::Runner runner(world, *controller, *source);
+  RunRecorder recorder(*world_, opt_.log ? cfg_.get<double>("sim.log_rate_hz") : 0.0);
+  sim::Runner runner(*world_, *controller_, source);
   const sim::RunSummary summary =
-      runner.run(run, [&](const sim::StepSample& s) { recorder.observe(s); });
+      runner.run(run, [&](const sim::StepSample& s) {
+        recorder.observe(s);
+        if (observer) observer(s);
+      });
   ScenarioResult out;
-  out.metrics = recorder.finish(summary, controller->stats());
-  out.metrics.terrain = terrain.name();
-  out.metrics.controller = controller->name();
-  out.metrics.planner = opt.planner;
+  out.metrics = recorder.finish(summary, controller_->stats());
+  out.metrics.terrain = terrain_.name();
+  out.metrics.controller = controller_->name();
+  out.metrics.planner = opt_.planner;
   out.csv = recorder.csv();
   return out;
+}
+
+ScenarioResult run_scenario(const ScenarioOptions& options, const Config& config) {
+  Scenario s(options, config);
+  return s.run();
 }
 
 }  // namespace quadstep::eval

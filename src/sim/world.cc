@@ -94,14 +94,25 @@ World::~World() {
 
 void World::reset(const VecJ& q_joints) {
   mj_resetData(m_, d_);
-  const double yaw = terrain_.start().yaw;
-  d_->qpos[0] = terrain_.start().x;
-  d_->qpos[1] = terrain_.start().y;
+  // Base at the start pose, its roll and pitch aligned with the ground under it (level on the
+  // built-in start areas, parallel to the slope when a terrain starts on one).
+  const auto& start = terrain_.start();
+  Vec3 n = terrain_.normal(start.x, start.y);
+  if (!n.allFinite() || n.z() <= 0.1) n = Vec3::UnitZ();
+  const Vec3 heading(std::cos(start.yaw), std::sin(start.yaw), 0.0);
+  const Vec3 x_axis = (heading - heading.dot(n) * n).normalized();
+  Mat3 R;
+  R.col(0) = x_axis;
+  R.col(1) = n.cross(x_axis);
+  R.col(2) = n;
+  const Quat quat(R);
+  d_->qpos[0] = start.x;
+  d_->qpos[1] = start.y;
   d_->qpos[2] = 0.0;
-  d_->qpos[3] = std::cos(yaw / 2);
-  d_->qpos[4] = 0;
-  d_->qpos[5] = 0;
-  d_->qpos[6] = std::sin(yaw / 2);
+  d_->qpos[3] = quat.w();
+  d_->qpos[4] = quat.x();
+  d_->qpos[5] = quat.y();
+  d_->qpos[6] = quat.z();
   for (int j = 0; j < kNumJoints; ++j) d_->qpos[7 + j] = q_joints[j];
   mj_kinematics(m_, d_);
   // Lift the base so that the lowest foot sphere just touches the terrain under it.

@@ -1,0 +1,233 @@
+// The whole-body controller's QP (Sec. V) checked tick by tick, without simulation: the solution
+// obeys the floating-base dynamics, the stance, friction, torque and load-ramp constraints it
+// was given, contact normals come from the terrain, and bad input falls back safely.
+#include "quadstep/control/whole_body_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "quadstep/core/config.h"
+#include "quadstep/core/math.h"
+#include "quadstep/core/paths.h"
+#include "quadstep/terrain/terrain_spec.h"
+
+// Counts heap allocations, to prove update() allocates nothing.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace quadstep::control {
+namespace {
+
+terrain::TerrainSpec slope_terrain(double angle_deg) {
+  return terrain::TerrainSpec::parse(
+      "name: slope\ndescription: d\nsource: s\nfriction: 0.7\nstart: {x: 0, y: 0, yaw_deg: 0}\n"
+      "goal: {x: 0.5, y: 0}\nramps:\n  - {name: r, from: [-1.5, 0, -0.5], length: 3.0, width: 2.0, "
+      "angle_deg: " + std::to_string(angle_deg) + ", yaw_deg: 0, thickness: 0.2}\n",
+      "slope.yaml");
+}
+
+struct Fixture {
+  Config cfg = Config::load_default();
+  robot::RobotModel model{data_path("models/hyq/hyq.xml").string()};
+  RobotState state;
+  plan::Reference ref;
+
+  // Standing at the default posture with the base `z` above z = 0 and a small random velocity.
+  Fixture() {
+    state.q.setZero();
+    state.q[2] = model.default_base_height();
+    state.q[3] = 1.0;
+    state.q.tail<kNumJoints>() = model.default_posture();
+    state.v.setZero();
+    model.update(state.q, state.v);
+    ref.phase_index = 0;
+    ref.com_pos = model.com_position();
+    for (Foot f : kFeet) ref.foot_pos[idx(f)] = model.foot_position(f);
+  }
+};
+
+TEST(Wbc, SolutionObeysDynamicsStanceAndCones) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  WholeBodyController wbc(fx.model, terrain, WbcParams::from_config(fx.cfg), 0.004);
+  srand(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    RobotState s = fx.state;
+    s.v = VecV::Random() * 0.2;
+    s.q.tail<kNumJoints>() += VecJ::Random() * 0.05;
+    plan::Reference ref = fx.ref;
+    ref.com_pos += Vec3::Random() * 0.02;
+    ref.in_contact = {true, true, true, trial % 2 == 0};  // some ticks with RH in swing
+    wbc.update(s, ref);
+    ASSERT_EQ(wbc.last_status(), optim::QpStatus::kOptimal) << trial;
+    fx.model.update(s.q, s.v);
+    // Full dynamics (15) with τ = τ_ff (33): M v̇ + h = Sᵀτ + Σ J_iᵀ λ_i.
+    VecV rhs = VecV::Zero();
+    rhs.tail<kNumJoints>() = wbc.feedforward_torque();
+    for (Foot f : kFeet) rhs += fx.model.foot_jacobian(f).transpose() * wbc.contact_forces()[idx(f)];
+    const VecV lhs = fx.model.mass_matrix() * wbc.joint_accelerations() + fx.model.bias_forces();
+    EXPECT_LT((lhs - rhs).norm(), 1e-6 * (1.0 + rhs.norm()));
+    const double mu = 0.7 / std::sqrt(2.0);
+    for (Foot f : kFeet) {
+      const Vec3& l = wbc.contact_forces()[idx(f)];
+      if (!ref.in_contact[idx(f)]) {
+        EXPECT_EQ(l.norm(), 0.0);
+        continue;
+      }
+      // Stance (24): the foot does not accelerate.
+      const Vec3 acc = fx.model.foot_jacobian(f) * wbc.joint_accelerations() + fx.model.foot_dJdq(f);
+      EXPECT_LT(acc.norm(), 1e-6);
+      // Pyramid (28) about +z on flat ground, and the normal-force bounds.
+      EXPECT_LE(std::abs(l.x()), mu * l.z() + 1e-6);
+      EXPECT_LE(std::abs(l.y()), mu * l.z() + 1e-6);
+      EXPECT_GE(l.z(), 5.0 - 1e-6);
+    }
+    for (int j = 0; j < kNumJoints; ++j) EXPECT_LE(std::abs(wbc.feedforward_torque()[j]), 150.0 + 1e-6);
+  }
+}
+
+TEST(Wbc, ConesFollowTheTerrainNormal) {
+  Fixture fx;
+  const auto slope = slope_terrain(20.0);
+  WbcParams p = WbcParams::from_config(fx.cfg);
+  WholeBodyController wbc(fx.model, slope, p, 0.004);
+  // Ask for a strong forward acceleration: the forces lean as far as the cones allow.
+  plan::Reference ref = fx.ref;
+  ref.com_acc = Vec3(3.0, 0.0, 0.0);
+  wbc.update(fx.state, ref);
+  ASSERT_EQ(wbc.last_status(), optim::QpStatus::kOptimal);
+  const Vec3 n = slope.normal(0.0, 0.0);
+  Vec3 t1 = (Vec3::UnitX() - Vec3::UnitX().dot(n) * n).normalized();
+  const double mu = 0.7 / std::sqrt(2.0);
+  bool some_at_boundary = false;
+  for (Foot f : kFeet) {
+    const Vec3& l = wbc.contact_forces()[idx(f)];
+    const double fn = l.dot(n), ft = l.dot(t1);
+    EXPECT_LE(std::abs(ft), mu * fn + 1e-6);
+    some_at_boundary |= std::abs(ft) > mu * fn - 1e-3;
+  }
+  EXPECT_TRUE(some_at_boundary) << "the request should saturate the terrain-normal cones";
+  // With world-z cones the same request is bounded about z instead.
+  p.use_terrain_normal = false;
+  WholeBodyController wbc_z(fx.model, slope, p, 0.004);
+  wbc_z.update(fx.state, ref);
+  ASSERT_EQ(wbc_z.last_status(), optim::QpStatus::kOptimal);
+  for (Foot f : kFeet) {
+    const Vec3& l = wbc_z.contact_forces()[idx(f)];
+    EXPECT_LE(std::abs(l.x()), mu * l.z() + 1e-6);
+  }
+}
+
+TEST(Wbc, LoadRampsDownBeforeLiftOff) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  const WbcParams p = WbcParams::from_config(fx.cfg);
+  WholeBodyController wbc(fx.model, terrain, p, 0.004);
+  plan::Reference ref = fx.ref;
+  ref.time_to_liftoff[idx(Foot::LF)] = 0.1 * p.ramp_time;  // 10 % of the ramp left
+  wbc.update(fx.state, ref);
+  ASSERT_EQ(wbc.last_status(), optim::QpStatus::kOptimal);
+  const double cap = p.lambda_ramp_floor + 0.1 * (p.lambda_max - p.lambda_ramp_floor);
+  EXPECT_LE(wbc.contact_forces()[idx(Foot::LF)].z(), cap + 1e-6);
+  ref.time_to_liftoff[idx(Foot::LF)] = 0.0;
+  wbc.update(fx.state, ref);
+  EXPECT_LE(wbc.contact_forces()[idx(Foot::LF)].z(), p.lambda_ramp_floor + 1e-6);
+}
+
+TEST(Wbc, JointDependentTorqueLimitsAreEnforced) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  WbcParams p = WbcParams::from_config(fx.cfg);
+  // A knee limit that depends on the angle and binds at the standing posture.
+  for (auto& c : {&p.torque_limits.curve[2]}) {
+    c->q = {-3.0, 0.0, 3.0};
+    c->tau_min = {-20.0, -45.0, -20.0};
+    c->tau_max = {20.0, 45.0, 20.0};
+  }
+  WholeBodyController wbc(fx.model, terrain, p, 0.004);
+  plan::Reference ref = fx.ref;
+  ref.in_contact = {true, true, true, false};  // three legs carry the robot
+  wbc.update(fx.state, ref);
+  ASSERT_EQ(wbc.last_status(), optim::QpStatus::kOptimal);
+  for (Foot f : kFeet) {
+    const int j = 3 * idx(f) + 2;
+    double lo, hi;
+    p.torque_limits.curve[2].eval(fx.state.q[7 + j], lo, hi);
+    EXPECT_LE(wbc.feedforward_torque()[j], hi + 1e-6);
+    EXPECT_GE(wbc.feedforward_torque()[j], lo - 1e-6);
+  }
+}
+
+TEST(Wbc, NanInTheReferenceFallsBackAndIsCounted) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  WholeBodyController wbc(fx.model, terrain, WbcParams::from_config(fx.cfg), 0.004);
+  wbc.update(fx.state, fx.ref);
+  ASSERT_EQ(wbc.stats().failures, 0);
+  const VecJ good = wbc.feedforward_torque();
+  plan::Reference bad = fx.ref;
+  bad.com_pos.x() = std::nan("");
+  wbc.update(fx.state, bad);
+  EXPECT_EQ(wbc.stats().failures, 1);
+  EXPECT_EQ(wbc.last_status(), optim::QpStatus::kInvalidInput);
+  VecJ tau;
+  wbc.torques(fx.state, tau);
+  EXPECT_TRUE(tau.allFinite());
+  EXPECT_LT((wbc.feedforward_torque() - good).norm(), 1e-9);
+  // A NaN in the state too.
+  RobotState s = fx.state;
+  s.v[0] = std::nan("");
+  wbc.update(s, fx.ref);
+  EXPECT_EQ(wbc.stats().failures, 2);
+  wbc.torques(fx.state, tau);
+  EXPECT_TRUE(tau.allFinite());
+  // And it recovers on good input.
+  wbc.update(fx.state, fx.ref);
+  EXPECT_EQ(wbc.last_status(), optim::QpStatus::kOptimal);
+}
+
+TEST(Wbc, InfeasibleQpFallsBackToQuasiStaticTorques) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  WbcParams p = WbcParams::from_config(fx.cfg);
+  WholeBodyController wbc(fx.model, terrain, p, 0.004);
+  wbc.update(fx.state, fx.ref);
+  // Contradictory bounds: the minimum normal force above the maximum makes the QP infeasible.
+  wbc.mutable_params().lambda_min = 2000.0;
+  wbc.update(fx.state, fx.ref);
+  EXPECT_EQ(wbc.stats().failures, 1);
+  EXPECT_EQ(wbc.last_status(), optim::QpStatus::kInfeasible);
+  VecJ tau;
+  wbc.torques(fx.state, tau);
+  EXPECT_TRUE(tau.allFinite());
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_LE(std::abs(tau[j]), 150.0);
+}
+
+TEST(Wbc, UpdateAllocatesNothing) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  WholeBodyController wbc(fx.model, terrain, WbcParams::from_config(fx.cfg), 0.004);
+  plan::Reference ref = fx.ref;
+  wbc.update(fx.state, ref);  // warm up
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10; ++k) {
+    ref.in_contact = {true, true, true, k % 2 == 0};
+    wbc.update(fx.state, ref);
+    VecJ tau;
+    wbc.torques(fx.state, tau);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+}  // namespace
+}  // namespace quadstep::control

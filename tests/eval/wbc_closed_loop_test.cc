@@ -1,0 +1,157 @@
+// The whole-body controller (Sec. V) proven in closed loop in MuJoCo, before any planner: push
+// recovery, CoM tracking, crawling on flat ground and up a ramp, and contact forces on a 20°
+// slope. Every figure is measured from the simulation (MuJoCo's contact forces and actuator
+// torques), not from what the controller believes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "quadstep/control/whole_body_controller.h"
+#include "quadstep/eval/scenario.h"
+#include "quadstep/sim/runner.h"
+
+namespace quadstep {
+namespace {
+
+using eval::Scenario;
+using eval::ScenarioOptions;
+
+eval::ScenarioOptions wbc_options(const std::string& terrain, double duration) {
+  ScenarioOptions o;
+  o.terrain = terrain;
+  o.controller = "wbc";
+  o.planner = "none";
+  o.duration = duration;
+  o.log = false;
+  return o;
+}
+
+// A plain 20° slope with the robot standing on it, friction 0.7 (paper Sec. VI-D).
+std::string slope20_file() {
+  const auto path = std::filesystem::temp_directory_path() / "quadstep_slope20.yaml";
+  std::ofstream(path) << R"(name: slope20
+description: a 20 degree slope to stand on
+source: test
+friction: 0.7
+start: {x: 0.0, y: 0.0, yaw_deg: 0.0}
+goal: {x: 0.5, y: 0.0}
+ramps:
+  - {name: slope, from: [-1.5, 0.0, -0.5], length: 3.0, width: 2.0, angle_deg: 20.0, yaw_deg: 0.0, thickness: 0.2}
+)";
+  return path.string();
+}
+
+// (a) Standing, a lateral push of 150 N for 0.2 s on the trunk: no foot steps or slips more
+// than 1 cm, and the CoM is back within 1 cm of where it stood 1 s after the push.
+TEST(WbcClosedLoop, RejectsLateralPushWithoutStepping) {
+  const Config cfg = Config::load_default();
+  auto opt = wbc_options("flat", 1.7);  // push 0.5..0.7 s, then 1 s
+  opt.pushes.push_back(sim::Push{0.5, Vec3(0.0, 150.0, 0.0), 0.2});
+  Scenario sc(opt, cfg);
+  const Vec3 com0 = sc.crawl_start().com;
+  FootArray<Vec3> feet0;
+  for (Foot f : kFeet) feet0[idx(f)] = sc.world().foot_position(f);
+  const eval::ScenarioResult r = sc.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+  // The push really moves the robot (the recorder's max CoM error includes the excursion) ...
+  EXPECT_GT(r.metrics.com_error_max, 0.005);
+  // ... but no foot steps or slips ...
+  double foot_move = 0.0;
+  for (Foot f : kFeet)
+    foot_move = std::max(foot_move, (sc.world().foot_position(f) - feet0[idx(f)]).norm());
+  EXPECT_LT(foot_move, 0.01);
+  EXPECT_LT(r.metrics.max_slip, 0.01);
+  // ... and 1 s after the push the CoM is back within 1 cm.
+  const double err = (sc.world().com_position() - com0).norm();
+  EXPECT_LT(err, 0.01);
+  RecordProperty("push_max_com_deviation_m", std::to_string(r.metrics.com_error_max));
+  RecordProperty("push_com_error_after_1s_m", std::to_string(err));
+}
+
+// (b) A 5 cm, 0.5 Hz lateral CoM sinusoid tracked with < 1 cm RMS error.
+TEST(WbcClosedLoop, TracksLateralCoMSinusoid) {
+  const Config cfg = Config::load_default();
+  Scenario sc(wbc_options("flat", 6.0), cfg);
+  const planners::ScriptedCrawl crawl(planners::CrawlParams::from_config(cfg));
+  sc.set_plan(crawl.sinusoid_plan(sc.crawl_start(), 0.05, 0.5, 6.0, Vec3::UnitY()));
+  const eval::ScenarioResult r = sc.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  EXPECT_LT(r.metrics.com_error_rms, 0.01);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+  RecordProperty("sinusoid_com_rms_m", std::to_string(r.metrics.com_error_rms));
+}
+
+// (d) Standing on a 20° slope at μ = 0.7: every measured contact force inside its cone, nothing
+// slides.
+TEST(WbcClosedLoop, StandsOnTwentyDegreeSlopeInsideTheCones) {
+  const Config cfg = Config::load_default();
+  Scenario sc(wbc_options(slope20_file(), 3.0), cfg);
+  const eval::ScenarioResult r = sc.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  EXPECT_EQ(r.metrics.friction_cone_violations, 0);
+  EXPECT_LT(r.metrics.max_friction_ratio, 1.0);
+  EXPECT_LT(r.metrics.max_slip, 0.002);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+  RecordProperty("slope20_max_friction_ratio", std::to_string(r.metrics.max_friction_ratio));
+  RecordProperty("slope20_max_slip_m", std::to_string(r.metrics.max_slip));
+}
+
+// (c) Crawling 3 m on flat ground at ≥ 8 cm/s with no stance-foot slip over 1 cm and no torque
+// over its limit, at the paper's 250 Hz.
+TEST(WbcClosedLoop, CrawlsThreeMetresOnFlatGround) {
+  const Config cfg = Config::load_default();
+  ScenarioOptions opt = wbc_options("flat", 60.0);
+  opt.planner = "scripted";
+  Scenario sc(opt, cfg);
+  const double x0 = sc.crawl_start().com.x();
+  opt.goal_x = x0 + 3.0;
+  Scenario walk(opt, cfg);
+  const eval::ScenarioResult r = walk.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  const double walked = walk.world().com_position().x() - x0;
+  EXPECT_GT(walked, 2.95);
+  const double speed = walked / walk.plan().duration();
+  EXPECT_GE(speed, 0.08);
+  EXPECT_LT(r.metrics.max_slip, 0.01);
+  EXPECT_EQ(r.metrics.torque_limit_violations, 0);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+  RecordProperty("crawl_speed_mps", std::to_string(speed));
+  RecordProperty("crawl_max_slip_m", std::to_string(r.metrics.max_slip));
+  RecordProperty("crawl_com_rms_m", std::to_string(r.metrics.com_error_rms));
+}
+
+// (c) Up the 10° ramp.
+TEST(WbcClosedLoop, CrawlsUpTheTenDegreeRamp) {
+  const Config cfg = Config::load_default();
+  ScenarioOptions opt = wbc_options("ramp10", 80.0);
+  opt.planner = "scripted";
+  Scenario sc(opt, cfg);
+  const eval::ScenarioResult r = sc.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  EXPECT_GT(sc.world().com_position().x(), sc.terrain().goal().x() - 0.1);
+  EXPECT_LT(r.metrics.max_slip, 0.01);
+  EXPECT_EQ(r.metrics.torque_limit_violations, 0);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+  RecordProperty("ramp10_max_slip_m", std::to_string(r.metrics.max_slip));
+}
+
+// (e, closed-loop part) The same controller at 1 kHz also walks.
+TEST(WbcClosedLoop, CrawlsAtOneKilohertz) {
+  const Config cfg = Config::load_default();
+  ScenarioOptions opt = wbc_options("flat", 30.0);
+  opt.planner = "scripted";
+  opt.control_rate_hz = 1000.0;
+  opt.goal_x = 1.0;
+  Scenario sc(opt, cfg);
+  const eval::ScenarioResult r = sc.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  EXPECT_GT(sc.world().com_position().x(), 0.9);
+  EXPECT_LT(r.metrics.max_slip, 0.01);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+}
+
+}  // namespace
+}  // namespace quadstep
