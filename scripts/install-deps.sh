@@ -10,7 +10,7 @@ PACKAGES=(
   # libqhull-dev: mujoco's CMake target lists its include folder
   libmujoco-dev libqhull-dev liboctomap-dev libalglib-dev
   libstb-dev
-  xvfb xauth libglfw3-dev libgl1-mesa-dri libglx-mesa0
+  xvfb xauth libglfw3-dev libgl-dev libgl1-mesa-dri libglx-mesa0
   clang-format
 )
 
