@@ -204,6 +204,16 @@ void CubicSpline::eval(double t, double& pos, double& vel, double& acc) const {
   acc = a + s * (b - a) / h;
 }
 
+Quintic CubicSpline::segment_polynomial(int i) const {
+  if (i < 0 || i >= num_segments())
+    throw std::out_of_range("CubicSpline::segment_polynomial: no such segment");
+  // The same segment form as eval(), expanded in powers of the local time.
+  const double h = t_[i + 1] - t_[i];
+  const double a = m_[i], b = m_[i + 1];
+  const double slope = (y_[i + 1] - y_[i]) / h - h * (2.0 * a + b) / 6.0;
+  return Quintic::from_coefficients({y_[i], slope, 0.5 * a, (b - a) / (6.0 * h), 0.0, 0.0}, h);
+}
+
 double CubicSpline::pos(double t) const {
   double p, v, a;
   eval(t, p, v, a);

@@ -99,6 +99,16 @@ TEST(CubicSpline, ClampedMeetsEndSlopesAndReproducesCubics) {
   EXPECT_NEAR(s.vel(2.0), df(2.0), 1e-10);
   for (double t = 0; t <= 2.0; t += 0.07) EXPECT_NEAR(s.pos(t), f(t), 1e-10);
   EXPECT_THROW(CubicSpline::natural({0, 0}, {1, 2}), std::invalid_argument);
+  // Segments as polynomials in local time match the spline exactly.
+  for (int i = 0; i < s.num_segments(); ++i) {
+    const Quintic q = s.segment_polynomial(i);
+    const double t0 = i == 0 ? 0.0 : (i == 1 ? 0.3 : 1.1);
+    for (double u = 0; u <= q.duration(); u += 0.05) {
+      EXPECT_NEAR(q.pos(u), s.pos(t0 + u), 1e-12);
+      EXPECT_NEAR(q.vel(u), s.vel(t0 + u), 1e-10);
+      EXPECT_NEAR(q.acc(u), s.acc(t0 + u), 1e-9);
+    }
+  }
 }
 
 TEST(SwingTrajectory, ApexAndEndpoints) {

@@ -69,6 +69,10 @@ class CubicSpline {
                              double slope_end);
 
   bool empty() const { return t_.empty(); }
+  int num_segments() const { return empty() ? 0 : static_cast<int>(t_.size()) - 1; }
+  // Segment i (knots i, i+1) as a polynomial in local time 0..(t_{i+1} − t_i), exactly, e.g.
+  // to put one segment into a Phase.
+  Quintic segment_polynomial(int i) const;
   double t_begin() const { return t_.front(); }
   double t_end() const { return t_.back(); }
 
