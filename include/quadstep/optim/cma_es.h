@@ -1,0 +1,221 @@
+#pragma once
+// Generic (μ/μ_w, λ)-CMA-ES with IPOP restarts and box bounds, after N. Hansen, "The CMA
+// Evolution Strategy: A Tutorial" (arXiv:1604.00772), Appendix A/B. The coupled planner hands it a
+// PreviewProblem (decision vector → cost, Sec. IV-B); the solver itself knows nothing of robots.
+//
+// Search space. The strategy works in a scaled space s, x = offset + scale ⊙ s. With box bounds
+// and scale_to_bounds (the authors' libcmaes linScalingStrategy) each coordinate's box maps to
+// [0, 10], so σ is a fraction of the box (σ = 0.85 in the authors' setting, ref. §2.3). Without
+// bounds, `scaling` (default ones) sets the per-coordinate scale.
+//
+// Box bounds: repair by projection plus an adaptive quadratic penalty (Hansen et al. 2009, "A
+// method for handling uncertainty in evolutionary optimization...", boundary handling). Each
+// sample s_k is projected onto the box, the objective is evaluated at the (feasible) projection,
+// and the ranking uses f(proj(s_k)) + Σ_i γ_i (s_ki − proj_i)² / ξ_i. The unrepaired samples
+// drive the update. γ_i starts at 2·median(IQR of f) / (σ²·mean(C_ii)) and grows by 1.1^max(1,
+// μ_eff/(10n)) per generation while the mean sits outside coordinate i's bound by more than
+// 3σ√C_ii·max(1, √n/μ_eff); ξ_i = exp(0.9(ln C_ii − mean ln C_jj)). Every point handed to the
+// objective is inside the box, and the reported best is feasible.
+//
+// Allocation: everything is sized at construction for λ0 (and, if preallocate_restarts, for the
+// largest IPOP λ). ask/tell/step allocate nothing; restart() may allocate when λ outgrows the
+// buffers, and only then. The eigendecomposition of C is a cyclic Jacobi written for this class,
+// because Eigen's SelfAdjointEigenSolver allocates a Householder workspace on every call.
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <type_traits>
+#include <vector>
+
+#include "quadstep/core/types.h"
+
+namespace quadstep::optim {
+
+// The problem: a scalar objective to minimize. Non-finite values rank worst.
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  virtual double evaluate(const Eigen::Ref<const VecX>& x) = 0;
+};
+
+struct CmaEsOptions {
+  // Offspring per generation; <= 0 picks Hansen's default 4 + ⌊3 ln n⌋.
+  int lambda = -1;
+  // Initial step size in the scaled space.
+  double sigma0 = 0.5;
+  std::uint64_t seed = 1;
+
+  // Box bounds in the user space; both empty = unbounded. Infinite entries are allowed only
+  // without scale_to_bounds.
+  VecX lower;
+  VecX upper;
+  // Map each bounded coordinate to [0, kScaledRange] (the authors' linScalingStrategy).
+  bool scale_to_bounds = true;
+  // Per-coordinate scale when not scaling to bounds (empty = ones).
+  VecX scaling;
+
+  // Termination. A value <= 0 (or -inf for f_target) disables a criterion.
+  long max_evaluations = -1;  // over all restarts
+  long max_generations = -1;  // over all restarts
+  double f_target = -std::numeric_limits<double>::infinity();
+  // TolFun: the best-f range over the last 10 + ⌈30n/λ⌉ generations and the current generation's
+  // f range are both below it.
+  double f_tolerance = 1e-12;
+  // TolX: σ·√C_ii and σ·|p_c,i| below it for every i (scaled space).
+  double sigma_tolerance = 1e-12;
+  // Condition number of C above which the run stops (Hansen's ConditionCov).
+  double condition_limit = 1e14;
+
+  // IPOP: on a run-local stop (TolFun, TolX, condition), restart with λ multiplied by
+  // restart_lambda_factor, up to max_restarts times. A restart's mean is uniform in the box when
+  // bounded, the start mean otherwise.
+  int max_restarts = 0;
+  double restart_lambda_factor = 2.0;
+  // Size the buffers at construction for the largest restart λ, so restarts never allocate.
+  bool preallocate_restarts = false;
+};
+
+enum class CmaEsStop {
+  kRunning,
+  kMaxEvaluations,
+  kMaxGenerations,
+  kTargetReached,
+  kFTolerance,
+  kSigmaTolerance,
+  kConditionLimit,
+};
+
+const char* to_string(CmaEsStop reason);
+
+struct CmaEsResult {
+  VecX best_x;  // feasible (inside the box)
+  double best_f = std::numeric_limits<double>::infinity();
+  long evaluations = 0;
+  long generations = 0;
+  int restarts = 0;
+  int final_lambda = 0;
+  double final_sigma = 0.0;
+  CmaEsStop reason = CmaEsStop::kRunning;
+};
+
+class CmaEs {
+ public:
+  // Side length of the scaled box under scale_to_bounds (Hansen's [0, 10] advice).
+  static constexpr double kScaledRange = 10.0;
+
+  CmaEs(int dimension, const CmaEsOptions& options);
+
+  // Full run from x0 (user space): start(x0), then step/restart until a global stop or the last
+  // restart ends. Warm start = pass the previous solution as x0. The result stays valid until
+  // the next start().
+  const CmaEsResult& minimize(Objective& objective, const Eigen::Ref<const VecX>& x0);
+  template <typename F>
+  requires std::is_invocable_r_v < double, F&, const Eigen::Ref<const VecX>
+  & > const CmaEsResult& minimize(F&& f, const Eigen::Ref<const VecX>& x0);
+
+  // --- Generation-level API (ask/tell), for callers that evaluate in their own way. ---
+  // Begins a fresh optimization (λ = λ0, restart count 0) from x0 (user space; projected into
+  // the box). Allocates nothing when the buffers are already large enough.
+  void start(const Eigen::Ref<const VecX>& x0);
+  // Samples λ candidates; returns them as the columns of an n×λ matrix in the user space,
+  // inside the box. Valid until the next ask().
+  Eigen::Ref<const MatX> ask();
+  // Objective values of the candidates of the last ask(), in column order.
+  void tell(const Eigen::Ref<const VecX>& f);
+  // ask, evaluate every candidate, tell. Returns the termination state after the generation
+  // (kRunning to go on). Never restarts and never allocates.
+  CmaEsStop step(Objective& objective);
+  // IPOP restart: λ *= restart_lambda_factor, fresh mean, σ, C and paths. Returns false when
+  // max_restarts is used up. May allocate when λ outgrows the buffers.
+  bool restart();
+  // Whether a stop reason ends the whole optimization (budget or target) or only one run.
+  static bool is_global_stop(CmaEsStop reason);
+
+  int dimension() const { return n_; }
+  int lambda() const { return lambda_; }
+  double sigma() const { return sigma_; }
+  // Mean in the user space (the unrepaired mean may lie outside the box).
+  VecX mean() const;
+  // Covariance in the scaled space.
+  const MatX& covariance() const { return c_; }
+  double condition() const;
+  CmaEsStop stop_reason() const { return stop_; }
+  const CmaEsResult& result() const { return result_; }
+
+ private:
+  // Recompute λ-dependent constants (weights, learning rates) and size buffers.
+  void configure(int lambda);
+  void reserve(int lambda_capacity);
+  void reset_run(const Eigen::Ref<const VecX>& mean_scaled);
+  void update_eigensystem();
+  void update_boundary_weights(const Eigen::Ref<const VecX>& f);
+  CmaEsStop check_termination();
+  double to_scaled(int i, double x) const { return (x - offset_(i)) / scale_(i); }
+
+  // --- constant problem data ---
+  int n_;
+  CmaEsOptions opt_;
+  bool bounded_ = false;
+  VecX offset_, scale_;  // x = offset + scale ⊙ s
+  VecX lo_, hi_;         // bounds in the scaled space
+  VecX start_mean_;      // scaled
+  int lambda0_;
+  int history_capacity_;
+
+  // --- strategy parameters (depend on λ) ---
+  int lambda_ = 0, mu_ = 0, capacity_ = 0;
+  VecX weights_;  // μ positive weights summing to 1 (capacity-sized)
+  double mu_eff_ = 0, c_sigma_ = 0, d_sigma_ = 0, c_c_ = 0, c_1_ = 0, c_mu_ = 0;
+  double chi_n_ = 0;    // E‖N(0, I)‖
+  long eigen_gap_ = 1;  // generations between eigendecompositions
+
+  // --- state of the current run ---
+  VecX m_;  // mean (scaled)
+  double sigma_ = 0;
+  MatX c_, b_;  // covariance, its eigenvectors
+  VecX d_;      // √eigenvalues
+  VecX p_sigma_, p_c_;
+  long run_generation_ = 0, last_eigen_generation_ = 0;
+  int restarts_ = 0;
+  // Boundary-penalty weights γ and whether they have been initialized.
+  VecX gamma_;
+  bool gamma_set_ = false;
+
+  // --- per-generation workspace (capacity columns) ---
+  MatX z_, y_, s_, x_;  // N(0,I) draws, B·D·z, unrepaired scaled samples, repaired user x
+  VecX penalty2_;       // Σ (s − proj)² / ξ per candidate, without γ
+  VecX fit_, raw_f_, scratch_;
+  std::vector<int> order_;
+  VecX y_w_, tmp_, tmp2_;
+  MatX jacobi_a_, jacobi_v_, jacobi_tmp_;  // eigendecomposition workspace
+  long decompositions_ = 0;
+  // Ring buffers: best f per generation (TolFun), IQR of f per generation (boundary weights).
+  VecX best_hist_, iqr_hist_;
+  int best_hist_len_ = 0, best_hist_pos_ = 0, iqr_hist_len_ = 0, iqr_hist_pos_ = 0;
+  bool asked_ = false;
+
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  CmaEsStop stop_ = CmaEsStop::kRunning;
+  CmaEsResult result_;
+};
+
+// Adapts any callable double(const Ref<const VecX>&) to Objective, without allocating.
+template <typename F>
+class FunctionObjective final : public Objective {
+ public:
+  explicit FunctionObjective(F& f) : f_(f) {}
+  double evaluate(const Eigen::Ref<const VecX>& x) override { return f_(x); }
+
+ private:
+  F& f_;
+};
+
+template <typename F>
+requires std::is_invocable_r_v < double, F&, const Eigen::Ref<const VecX>
+& > const CmaEsResult& CmaEs::minimize(F&& f, const Eigen::Ref<const VecX>& x0) {
+  FunctionObjective<std::remove_reference_t<F>> objective(f);
+  return minimize(static_cast<Objective&>(objective), x0);
+}
+
+}  // namespace quadstep::optim

@@ -1,0 +1,441 @@
+#include "quadstep/optim/cma_es.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <numbers>
+
+// --- Allocation counting. ---
+// Every operator new in this binary is counted. Eigen allocates with malloc, not new, so in
+// builds without sanitizers malloc/calloc/realloc are interposed too (forwarding to glibc's
+// __libc_* entry points). The definitions are weak: another test file of this binary
+// (qp_solver_test.cc) interposes malloc for its own counter, and then its definition wins; the
+// test falls back to operator new plus glibc's in-use byte count (mallinfo2) in that case.
+// Under ASan the sanitizer owns malloc and only operator new is counted.
+#include <malloc.h>
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+void count_allocation() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+}  // namespace
+
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+__attribute__((weak)) void* malloc(std::size_t size) {
+  count_allocation();
+  return __libc_malloc(size);
+}
+__attribute__((weak)) void* calloc(std::size_t n, std::size_t size) {
+  count_allocation();
+  return __libc_calloc(n, size);
+}
+__attribute__((weak)) void* realloc(void* p, std::size_t size) {
+  count_allocation();
+  return __libc_realloc(p, size);
+}
+}
+#endif
+
+__attribute__((weak)) void* operator new(std::size_t size) {
+  count_allocation();
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+__attribute__((weak)) void* operator new[](std::size_t size) {
+  count_allocation();
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+__attribute__((weak)) void operator delete(void* p) noexcept { std::free(p); }
+__attribute__((weak)) void operator delete[](void* p) noexcept { std::free(p); }
+__attribute__((weak)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+__attribute__((weak)) void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+// Whether malloc calls reach this file's counter (see above).
+bool malloc_is_counted() {
+  void* (*volatile alloc)(std::size_t) = &std::malloc;
+  g_allocations = 0;
+  g_counting = true;
+  void* p = alloc(64);
+  g_counting = false;
+  std::free(p);
+  return g_allocations.load() > 0;
+}
+// Bytes glibc has handed out and not taken back (0 under ASan).
+std::size_t heap_in_use() {
+  const struct mallinfo2 mi = mallinfo2();
+  return mi.uordblks + mi.hblkhd;
+}
+}  // namespace
+
+namespace quadstep::optim {
+namespace {
+
+// Budgets shrink under the sanitizers (an order of magnitude slower), never the targets.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kSeeds = 4;
+#else
+constexpr int kSeeds = 10;
+#endif
+
+// --- Textbook test functions (Hansen's tutorial / BBOB definitions). ---
+double sphere(const Eigen::Ref<const VecX>& x) { return x.squaredNorm(); }
+
+double ellipsoid(const Eigen::Ref<const VecX>& x) {
+  // Condition 1e6: axis scales 1e6^{i/(n-1)}.
+  const int n = static_cast<int>(x.size());
+  double f = 0.0;
+  for (int i = 0; i < n; ++i) f += std::pow(1e6, i / (n - 1.0)) * x(i) * x(i);
+  return f;
+}
+
+double rosenbrock(const Eigen::Ref<const VecX>& x) {
+  double f = 0.0;
+  for (int i = 0; i + 1 < x.size(); ++i) {
+    const double a = x(i) * x(i) - x(i + 1), b = x(i) - 1.0;
+    f += 100.0 * a * a + b * b;
+  }
+  return f;
+}
+
+double rastrigin(const Eigen::Ref<const VecX>& x) {
+  double f = 10.0 * x.size();
+  for (int i = 0; i < x.size(); ++i) {
+    f += x(i) * x(i) - 10.0 * std::cos(2.0 * std::numbers::pi * x(i));
+  }
+  return f;
+}
+
+struct Stats {
+  int successes = 0;
+  long evals_sum = 0;  // over successes
+  long evals_max = 0;
+  double mean_evals() const { return successes ? double(evals_sum) / successes : 0.0; }
+};
+
+template <typename F>
+Stats run_seeds(F f, int n, double x0, double sigma0, double target, long budget, int seeds,
+                CmaEsOptions opt = {}) {
+  Stats st;
+  for (int s = 0; s < seeds; ++s) {
+    opt.seed = 1000 + s;
+    opt.sigma0 = sigma0;
+    opt.f_target = target;
+    opt.max_evaluations = budget;
+    CmaEs es(n, opt);
+    const CmaEsResult& r = es.minimize(f, VecX::Constant(n, x0));
+    if (r.best_f <= target) {
+      ++st.successes;
+      st.evals_sum += r.evaluations;
+      st.evals_max = std::max(st.evals_max, r.evaluations);
+    }
+  }
+  return st;
+}
+
+void report(const char* name, const Stats& st, int seeds) {
+  std::printf("[ cma-es   ] %-16s success %d/%d, evaluations to target: mean %.0f, max %ld\n", name,
+              st.successes, seeds, st.mean_evals(), st.evals_max);
+}
+
+// --- Convergence on the standard functions, against Hansen's reported figures. ---
+
+TEST(CmaEs, Sphere10D) {
+  // Hansen: ~1000–1500 evaluations to 1e-10 with the default λ = 10.
+  const Stats st = run_seeds(sphere, 10, 1.0, 0.5, 1e-10, 3000, kSeeds);
+  report("sphere 10D", st, kSeeds);
+  EXPECT_EQ(st.successes, kSeeds);
+  EXPECT_LT(st.mean_evals(), 2000);
+}
+
+TEST(CmaEs, Sphere30D) {
+  const Stats st = run_seeds(sphere, 30, 1.0, 0.5, 1e-10, 12000, kSeeds / 2);
+  report("sphere 30D", st, kSeeds / 2);
+  EXPECT_EQ(st.successes, kSeeds / 2);
+  EXPECT_LT(st.mean_evals(), 8000);
+}
+
+TEST(CmaEs, Ellipsoid10D) {
+  // Hansen: about 6000 evaluations to 1e-10 with the default λ (condition 1e6).
+  const Stats st = run_seeds(ellipsoid, 10, 1.0, 0.5, 1e-10, 12000, kSeeds);
+  report("ellipsoid 10D", st, kSeeds);
+  EXPECT_EQ(st.successes, kSeeds);
+  EXPECT_LT(st.mean_evals(), 8000);
+}
+
+TEST(CmaEs, Ellipsoid20D) {
+  const Stats st = run_seeds(ellipsoid, 20, 1.0, 0.5, 1e-10, 40000, kSeeds / 2);
+  report("ellipsoid 20D", st, kSeeds / 2);
+  EXPECT_EQ(st.successes, kSeeds / 2);
+  EXPECT_LT(st.mean_evals(), 25000);
+}
+
+TEST(CmaEs, Rosenbrock10D) {
+  // Hansen: ~6000–8000 evaluations; with small λ a run can end in the local minimum near
+  // x_1 = −1, so "most runs" succeed.
+  const Stats st = run_seeds(rosenbrock, 10, 0.0, 0.5, 1e-10, 20000, kSeeds);
+  report("rosenbrock 10D", st, kSeeds);
+  EXPECT_GE(st.successes, (7 * kSeeds) / 10);
+  EXPECT_LT(st.mean_evals(), 10000);
+}
+
+TEST(CmaEs, Rosenbrock20D) {
+  const Stats st = run_seeds(rosenbrock, 20, 0.0, 0.5, 1e-10, 60000, kSeeds / 2);
+  report("rosenbrock 20D", st, kSeeds / 2);
+  EXPECT_GE(st.successes, (kSeeds / 2 + 1) / 2);
+  EXPECT_LT(st.mean_evals(), 40000);
+}
+
+TEST(CmaEs, RastriginIpop10D) {
+  // IPOP (λ doubling, Auger & Hansen 2005) finds the global minimum on 10-D Rastrigin in most
+  // runs within ~1e5–1e6 evaluations. Box [−5.12, 5.12] scaled to [0, 10], σ0 = 2 there.
+  CmaEsOptions opt;
+  opt.lower = VecX::Constant(10, -5.12);
+  opt.upper = VecX::Constant(10, 5.12);
+  opt.max_restarts = 9;
+  const int seeds = kSeeds;
+  const Stats st = run_seeds(rastrigin, 10, 3.0, 2.0, 1e-8, 1000000, seeds, opt);
+  report("rastrigin 10D", st, seeds);
+  EXPECT_GT(2 * st.successes, seeds);
+}
+
+// --- Box bounds. ---
+
+TEST(CmaEs, BoundsShiftedSphereFindsCorner) {
+  // The sphere's centre (2, ..., 2) lies outside [−1, 1]^n: the constrained optimum is the
+  // corner (1, ..., 1). Every evaluated point must lie inside the box.
+  const int n = 10;
+  CmaEsOptions opt;
+  opt.lower = VecX::Constant(n, -1.0);
+  opt.upper = VecX::Constant(n, 1.0);
+  opt.sigma0 = 2.0;
+  opt.max_evaluations = 20000;
+  long outside = 0;
+  auto f = [&](const Eigen::Ref<const VecX>& x) {
+    if ((x.array() < -1.0).any() || (x.array() > 1.0).any()) ++outside;
+    return (x.array() - 2.0).square().sum();
+  };
+  CmaEs es(n, opt);
+  const CmaEsResult& r = es.minimize(f, VecX::Zero(n));
+  std::printf("[ cma-es   ] bounded corner: %ld evaluations (%s), |x − 1|∞ = %.2e\n", r.evaluations,
+              to_string(r.reason), (r.best_x.array() - 1.0).abs().maxCoeff());
+  EXPECT_EQ(outside, 0);
+  EXPECT_NEAR(r.best_f, n * 1.0, 1e-8);
+  EXPECT_LT((r.best_x.array() - 1.0).abs().maxCoeff(), 1e-8);
+}
+
+TEST(CmaEs, BoundsMixedActiveSet) {
+  // Some coordinates of the optimum on the boundary, some inside, on an ill-scaled box.
+  const int n = 6;
+  VecX centre(n), lower(n), upper(n);
+  centre << 3.0, 0.2, -7.0, 0.05, 12.0, -0.5;
+  lower << -1.0, -1.0, -2.0, -0.1, 0.0, -10.0;
+  upper << 1.0, 1.0, 2.0, 0.1, 10.0, 10.0;
+  CmaEsOptions opt;
+  opt.lower = lower;
+  opt.upper = upper;
+  opt.sigma0 = 2.0;
+  opt.max_evaluations = 20000;
+  auto f = [&](const Eigen::Ref<const VecX>& x) { return (x - centre).squaredNorm(); };
+  CmaEs es(n, opt);
+  const CmaEsResult& r = es.minimize(f, VecX::Zero(n));
+  const VecX expected = centre.cwiseMax(lower).cwiseMin(upper);
+  EXPECT_LT((r.best_x - expected).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_TRUE((r.best_x.array() >= lower.array()).all() &&
+              (r.best_x.array() <= upper.array()).all());
+}
+
+// --- Determinism, warm start, API. ---
+
+TEST(CmaEs, SameSeedSameResult) {
+  CmaEsOptions opt;
+  opt.seed = 42;
+  opt.max_evaluations = 3000;
+  opt.lower = VecX::Constant(8, -3.0);
+  opt.upper = VecX::Constant(8, 3.0);
+  opt.max_restarts = 2;
+  CmaEs a(8, opt), b(8, opt);
+  const CmaEsResult ra = a.minimize(rastrigin, VecX::Constant(8, 1.0));
+  const CmaEsResult rb = b.minimize(rastrigin, VecX::Constant(8, 1.0));
+  EXPECT_EQ(ra.best_f, rb.best_f);
+  EXPECT_EQ(ra.best_x, rb.best_x);
+  EXPECT_EQ(ra.evaluations, rb.evaluations);
+  // Re-running the same object re-seeds nothing: a fresh object with another seed differs.
+  opt.seed = 43;
+  CmaEs c(8, opt);
+  EXPECT_NE(c.minimize(rastrigin, VecX::Constant(8, 1.0)).best_x, ra.best_x);
+}
+
+TEST(CmaEs, WarmStartBeginsAtGivenMean) {
+  const int n = 5;
+  CmaEsOptions opt;
+  opt.sigma0 = 1e-3;
+  opt.f_target = 1e-12;
+  opt.max_evaluations = 20000;
+  CmaEs es(n, opt);
+  const VecX x0 = VecX::Constant(n, 0.01);
+  es.start(x0);
+  EXPECT_EQ(es.mean(), x0);
+  // A warm start near the optimum with a small σ needs far fewer evaluations than a cold one.
+  const long warm = es.minimize(sphere, x0).evaluations;
+  CmaEsOptions cold_opt = opt;
+  cold_opt.sigma0 = 1.0;
+  CmaEs cold(n, cold_opt);
+  const long cold_evals = cold.minimize(sphere, VecX::Constant(n, 5.0)).evaluations;
+  EXPECT_LT(warm, cold_evals);
+}
+
+TEST(CmaEs, AskTellMatchesStep) {
+  const int n = 6;
+  CmaEsOptions opt;
+  opt.seed = 7;
+  CmaEs a(n, opt), b(n, opt);
+  a.start(VecX::Ones(n));
+  b.start(VecX::Ones(n));
+  FunctionObjective<double(const Eigen::Ref<const VecX>&)> obj(ellipsoid);
+  VecX f(a.lambda());
+  for (int g = 0; g < 30; ++g) {
+    a.step(obj);
+    const Eigen::Ref<const MatX> x = b.ask();
+    for (int k = 0; k < x.cols(); ++k) f(k) = ellipsoid(x.col(k));
+    b.tell(f);
+  }
+  EXPECT_EQ(a.mean(), b.mean());
+  EXPECT_EQ(a.sigma(), b.sigma());
+}
+
+// --- Termination and restarts. ---
+
+TEST(CmaEs, TerminationCriteria) {
+  const int n = 5;
+  {
+    CmaEsOptions opt;
+    opt.max_evaluations = 100;
+    CmaEs es(n, opt);
+    const CmaEsResult& r = es.minimize(sphere, VecX::Ones(n));
+    EXPECT_EQ(r.reason, CmaEsStop::kMaxEvaluations);
+    EXPECT_LT(r.evaluations, 100 + es.lambda());
+  }
+  {
+    CmaEsOptions opt;
+    opt.max_generations = 7;
+    CmaEs es(n, opt);
+    EXPECT_EQ(es.minimize(sphere, VecX::Ones(n)).generations, 7);
+    EXPECT_EQ(es.result().reason, CmaEsStop::kMaxGenerations);
+  }
+  {
+    // Without a target the run ends on TolFun or TolX at the optimum.
+    CmaEsOptions opt;
+    opt.f_tolerance = 1e-14;
+    CmaEs es(n, opt);
+    const CmaEsResult& r = es.minimize(sphere, VecX::Ones(n));
+    EXPECT_TRUE(r.reason == CmaEsStop::kFTolerance || r.reason == CmaEsStop::kSigmaTolerance)
+        << to_string(r.reason);
+    EXPECT_LT(r.best_f, 1e-12);
+  }
+  {
+    CmaEsOptions opt;
+    opt.sigma_tolerance = 1e-3;
+    opt.f_tolerance = 0.0;
+    CmaEs es(n, opt);
+    EXPECT_EQ(es.minimize(sphere, VecX::Ones(n)).reason, CmaEsStop::kSigmaTolerance);
+  }
+  {
+    // Learning an ill-conditioned C trips a low condition limit.
+    CmaEsOptions opt;
+    opt.condition_limit = 1e3;
+    CmaEs es(n, opt);
+    EXPECT_EQ(es.minimize(ellipsoid, VecX::Ones(n)).reason, CmaEsStop::kConditionLimit);
+    EXPECT_GT(es.condition(), 1e3);
+  }
+}
+
+TEST(CmaEs, IpopDoublesLambda) {
+  const int n = 4;
+  CmaEsOptions opt;
+  opt.max_restarts = 3;
+  opt.sigma_tolerance = 1e-4;  // short runs, so every restart happens
+  opt.lower = VecX::Constant(n, -5.0);
+  opt.upper = VecX::Constant(n, 5.0);
+  CmaEs es(n, opt);
+  const int lambda0 = es.lambda();
+  const CmaEsResult& r = es.minimize(rastrigin, VecX::Constant(n, 2.0));
+  EXPECT_EQ(r.restarts, 3);
+  EXPECT_EQ(r.final_lambda, lambda0 * 8);
+  // start() returns to λ0 (a new receding-horizon solve).
+  es.start(VecX::Zero(n));
+  EXPECT_EQ(es.lambda(), lambda0);
+}
+
+TEST(CmaEs, RejectsBadOptions) {
+  CmaEsOptions opt;
+  opt.lower = VecX::Zero(3);
+  opt.upper = VecX::Ones(2);
+  EXPECT_THROW(CmaEs(3, opt), std::invalid_argument);
+  opt.upper = VecX::Zero(3);
+  EXPECT_THROW(CmaEs(3, opt), std::invalid_argument);
+  EXPECT_THROW(CmaEs(0, CmaEsOptions{}), std::invalid_argument);
+}
+
+// --- No allocation inside a generation. ---
+
+long allocations_in_steps(CmaEs& es, Objective& obj, int steps, std::size_t* heap_delta) {
+  const std::size_t heap0 = heap_in_use();
+  g_allocations = 0;
+  g_counting = true;
+  for (int g = 0; g < steps; ++g) es.step(obj);
+  g_counting = false;
+  *heap_delta = heap_in_use() - heap0;
+  return g_allocations.load();
+}
+
+TEST(CmaEs, StepDoesNotAllocate) {
+  // The coupled planner's size (n = 26) with the default λ and the authors' λ = 1850, bounded
+  // (penalty path) and unbounded; the eigendecomposition runs inside the counted steps.
+  const bool counts_malloc = malloc_is_counted();
+  std::printf("[ cma-es   ] allocation counter sees %s\n",
+              counts_malloc ? "malloc and operator new" : "operator new (+ heap bytes in use)");
+  const int n = 26;
+  auto quad = [](const Eigen::Ref<const VecX>& x) { return ellipsoid(x) + x.sum(); };
+  FunctionObjective<decltype(quad)> obj(quad);
+  for (const int lambda : {-1, 1850}) {
+    for (const bool bounded : {false, true}) {
+      CmaEsOptions opt;
+      opt.lambda = lambda;
+      if (bounded) {
+        opt.lower = VecX::Constant(n, -0.5);
+        opt.upper = VecX::Constant(n, 0.3);
+        opt.sigma0 = 3.0;
+      }
+      CmaEs es(n, opt);
+      es.start(VecX::Constant(n, 0.1));
+      es.step(obj);  // warm-up generation
+      const int steps = lambda > 0 ? 3 : 40;
+      std::size_t heap_delta = 0;
+      EXPECT_EQ(allocations_in_steps(es, obj, steps, &heap_delta), 0)
+          << "lambda " << es.lambda() << " bounded " << bounded;
+      EXPECT_EQ(heap_delta, 0u);
+      // A new warm-started solve reuses the buffers.
+      const VecX warm = VecX::Constant(n, 0.2);
+      g_allocations = 0;
+      g_counting = true;
+      es.start(warm);
+      g_counting = false;
+      EXPECT_EQ(g_allocations.load(), 0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace quadstep::optim
