@@ -22,12 +22,26 @@ inline Givens make_givens(double a, double b) {
 }
 
 // J ← J Gᵀ on two columns, keeping L⁻¹N = Q[R; 0] consistent after rotating rows of [R; 0].
-inline void rotate_columns(double* ci, double* cj, int n, const Givens& g) {
+inline void rotate_columns(double* __restrict ci, double* __restrict cj, int n, const Givens& g) {
   for (int k = 0; k < n; ++k) {
     const double a = ci[k], b = cj[k];
     ci[k] = g.c * a + g.s * b;
     cj[k] = -g.s * a + g.c * b;
   }
+}
+
+// Eigen's allFinite() is a non-vectorized x − x == x − x reduction, ~10% of a warm solve;
+// v − v == 0 per entry is false exactly for NaN and ±inf.
+template <typename Derived>
+bool all_finite(const Eigen::DenseBase<Derived>& m) {
+  bool ok = true;
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const double v = m(i, j);
+      ok &= (v - v == 0.0);
+    }
+  }
+  return ok;
 }
 
 }  // namespace
@@ -114,9 +128,9 @@ bool QpSolver::load(const Eigen::Ref<const MatX>& H, const Eigen::Ref<const VecX
   if (d_lo.size() != m_in || d_hi.size() != m_in) return false;
 
   // Matrices and b must be finite; bounds may be ±inf but not NaN.
-  if (!H.allFinite() || !g.allFinite() || !b.allFinite()) return false;
-  if (m_eq > 0 && !A.allFinite()) return false;
-  if (m_in > 0 && !C.allFinite()) return false;
+  if (!all_finite(H) || !all_finite(g) || !all_finite(b)) return false;
+  if (m_eq > 0 && !all_finite(A)) return false;
+  if (m_in > 0 && !all_finite(C)) return false;
   if (d_lo.hasNaN() || d_hi.hasNaN()) return false;
 
   n_ = n;
@@ -149,9 +163,9 @@ bool QpSolver::factor_hessian(const Eigen::Ref<const MatX>& H) {
 
   // Left-looking Cholesky by column axpys (contiguous in column-major storage).
   for (int j = 0; j < n; ++j) {
-    double* lj = L + j * ld;
+    double* __restrict lj = L + j * ld;
     for (int k = 0; k < j; ++k) {
-      const double* lk = L + k * ld;
+      const double* __restrict lk = L + k * ld;
       const double ljk = lk[j];
       for (int i = j; i < n; ++i) lj[i] -= lk[i] * ljk;
     }
@@ -164,12 +178,12 @@ bool QpSolver::factor_hessian(const Eigen::Ref<const MatX>& H) {
 
   // J = L⁻ᵀ: row c of J is column c of L⁻¹, found by forward substitution on e_c.
   double* J = j_.data();
-  double* v = tmp_.data();
+  double* __restrict v = tmp_.data();
   for (int c = 0; c < n; ++c) {
     std::fill(v, v + n, 0.0);
     v[c] = 1.0;
     for (int k = c; k < n; ++k) {
-      const double* lk = L + k * ld;
+      const double* __restrict lk = L + k * ld;
       v[k] /= lk[k];
       const double vk = v[k];
       for (int i = k + 1; i < n; ++i) v[i] -= lk[i] * vk;
@@ -254,8 +268,10 @@ void QpSolver::drop_from_active_set(int k) {
 
 bool QpSolver::add_forced(int row, QpActiveConstraint::Kind kind) {
   const double sign = kind == QpActiveConstraint::Kind::kUpper ? -1.0 : 1.0;
-  compute_steps(sign, row);
   const int n = n_, q = q_;
+  // Only d = Jᵀn⁺ is needed: x and u are solved for once the start set is complete.
+  d_.head(n).noalias() = j_.topLeftCorner(n, n).transpose() * normal(row);
+  if (sign < 0) d_.head(n) = -d_.head(n);
   const double d_norm = d_.head(n).norm();
   const double d2_norm = q < n ? d_.segment(q, n - q).norm() : 0.0;
   if (!(d2_norm > options_.dependence_tol * d_norm)) return false;

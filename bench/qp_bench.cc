@@ -1,0 +1,160 @@
+// QpSolver on a WBC-sized QP (30 variables, 18 equalities, 70 two-sided rows): cold start,
+// warm start along a slowly moving sequence (as the WBC sees it tick to tick), and ALGLIB's dense
+// IPM on the same problems for comparison. Run with --benchmark_repetitions=N for medians.
+#include <benchmark/benchmark.h>
+#include <libalglib/optimization.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "quadstep/optim/qp_solver.h"
+
+namespace quadstep::optim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kN = 30, kEq = 18, kIneq = 70, kSequence = 64;
+
+struct Qp {
+  MatX H;
+  VecX g;
+  MatX A;
+  VecX b;
+  MatX C;
+  VecX lo, hi;
+};
+
+MatX randn(std::mt19937& rng, int rows, int cols) {
+  std::normal_distribution<double> nd;
+  MatX m(rows, cols);
+  for (int j = 0; j < cols; ++j)
+    for (int i = 0; i < rows; ++i) m(i, j) = nd(rng);
+  return m;
+}
+
+// Structure like the WBC's: H = JᵀWJ + regularization (PD, condition ~1e3), dynamics-like
+// equalities, and two-sided rows (friction pyramid, torque and acceleration limits) built
+// around a feasible point, most of them one-sided or wide, several active at the optimum.
+Qp base_problem(std::mt19937& rng) {
+  std::uniform_real_distribution<double> ud(0.0, 1.0);
+  Qp p;
+  const MatX Jt = randn(rng, 24, kN);
+  p.H = Jt.transpose() * Jt + 1e-2 * MatX::Identity(kN, kN);
+  const VecX x0 = randn(rng, kN, 1);
+  p.A = randn(rng, kEq, kN);
+  p.b = p.A * x0;
+  p.C = randn(rng, kIneq, kN);
+  const VecX v = p.C * x0;
+  p.lo.resize(kIneq);
+  p.hi.resize(kIneq);
+  for (int i = 0; i < kIneq; ++i) {
+    const double kind = ud(rng);
+    p.lo[i] = kind < 0.4 ? -kInf : v[i] - 0.1 - ud(rng);
+    p.hi[i] = kind > 0.6 ? kInf : v[i] + 0.1 + ud(rng);
+  }
+  p.g = -p.H * (x0 + randn(rng, kN, 1));
+  return p;
+}
+
+// The base problem moved a little at each tick (state-dependent H, g and bounds).
+std::vector<Qp> sequence() {
+  std::mt19937 rng(2024);
+  const Qp base = base_problem(rng);
+  const VecX dg = randn(rng, kN, 1), db = randn(rng, kEq, 1), dc = randn(rng, kIneq, 1);
+  std::vector<Qp> seq;
+  for (int k = 0; k < kSequence; ++k) {
+    const double t = 0.02 * k;
+    Qp p = base;
+    p.H *= 1.0 + 0.01 * std::sin(t);
+    p.g += 0.3 * std::sin(3 * t) * dg;
+    p.b += 0.02 * std::sin(2 * t) * db;
+    p.lo += 0.02 * std::sin(t) * dc;
+    p.hi += 0.02 * std::sin(t) * dc;
+    seq.push_back(p);
+  }
+  return seq;
+}
+
+const std::vector<Qp>& problems() {
+  static const std::vector<Qp> seq = sequence();
+  return seq;
+}
+
+void run_qp(benchmark::State& state, bool warm) {
+  const auto& seq = problems();
+  QpSolver solver(kN, kEq, kIneq);
+  size_t k = 0;
+  long iterations = 0, active = 0, solves = 0, failures = 0;
+  for (auto _ : state) {
+    const Qp& p = seq[k++ % seq.size()];
+    if (!warm) solver.reset_warm_start();
+    const QpStatus status = solver.solve(p.H, p.g, p.A, p.b, p.C, p.lo, p.hi);
+    benchmark::DoNotOptimize(solver.objective());
+    failures += status != QpStatus::kOptimal;
+    iterations += solver.iterations();
+    active += static_cast<long>(solver.active_set().size());
+    ++solves;
+  }
+  state.counters["iterations"] = static_cast<double>(iterations) / solves;
+  state.counters["active"] = static_cast<double>(active) / solves;
+  state.counters["failures"] = static_cast<double>(failures);
+}
+
+void BM_QpSolverCold(benchmark::State& state) { run_qp(state, false); }
+void BM_QpSolverWarm(benchmark::State& state) { run_qp(state, true); }
+
+// ALGLIB dense IPM with its state reused across solves (only the data is set each time).
+void BM_AlglibDenseIpm(benchmark::State& state) {
+  const auto& seq = problems();
+  const int m = kEq + kIneq;
+  alglib::minqpstate qp;
+  alglib::minqpreport rep;
+  alglib::minqpcreate(kN, qp);
+  alglib::real_2d_array h, c;
+  alglib::real_1d_array g, al, au, scale, x;
+  h.setlength(kN, kN);
+  c.setlength(m, kN);
+  g.setlength(kN);
+  al.setlength(m);
+  au.setlength(m);
+  scale.setlength(kN);
+  for (int i = 0; i < kN; ++i) scale[i] = 1.0;
+  alglib::minqpsetscale(qp, scale);
+  alglib::minqpsetalgodenseipm(qp, 1e-9);
+  size_t k = 0;
+  long failures = 0;
+  auto bound = [](double v) {
+    return v == kInf ? alglib::fp_posinf : v == -kInf ? alglib::fp_neginf : v;
+  };
+  for (auto _ : state) {
+    const Qp& p = seq[k++ % seq.size()];
+    for (int i = 0; i < kN; ++i) {
+      g[i] = p.g[i];
+      for (int j = 0; j < kN; ++j) h[i][j] = p.H(i, j);
+    }
+    for (int r = 0; r < m; ++r) {
+      for (int j = 0; j < kN; ++j) c[r][j] = r < kEq ? p.A(r, j) : p.C(r - kEq, j);
+      al[r] = r < kEq ? p.b[r] : bound(p.lo[r - kEq]);
+      au[r] = r < kEq ? p.b[r] : bound(p.hi[r - kEq]);
+    }
+    alglib::minqpsetquadraticterm(qp, h, false);
+    alglib::minqpsetlinearterm(qp, g);
+    alglib::minqpsetlc2dense(qp, c, al, au, m);
+    alglib::minqpoptimize(qp);
+    alglib::minqpresults(qp, x, rep);
+    failures += rep.terminationtype <= 0;
+    benchmark::DoNotOptimize(x[0]);
+  }
+  state.counters["failures"] = static_cast<double>(failures);
+}
+
+BENCHMARK(BM_QpSolverCold)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QpSolverWarm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AlglibDenseIpm)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace quadstep::optim
+
+BENCHMARK_MAIN();
