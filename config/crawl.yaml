@@ -1,10 +1,10 @@
-# ScriptedCrawl: a statically stable crawl used to prove the whole-body controller before the
+# ScriptedCrawl: a statically and dynamically (ZMP) stable crawl used to prove the whole-body controller before the
 # real planners exist (planners/scripted_crawl.h). Not a parameter set of the paper; where a
 # value comes from the paper or the authors' code it says so.
 
 # Maximum foot displacement per step in the horizontal plane, m. Steady-state body speed is
 # step_length / (4·swing_duration + 2·com_shift_duration + 2·load_transfer_duration)
-# = 0.22 / 2.4 s ≈ 9.2 cm/s, ≈ 8.6 cm/s over a 3 m plan with its start and end (the crawl must
+# = 0.22 / 2.4 s ≈ 9.2 cm/s, ≈ 8.2 cm/s over a 3 m plan with its start and end (the crawl must
 # reach ≥ 8 cm/s). A foot then ranges ±3/8·0.22 = ±8 cm about its nominal x, inside the
 # authors' footstep search window (x ∈ [−0.225, 0.225] around the stance, dwl properties.yaml).
 step_length: 0.22
@@ -26,14 +26,16 @@ com_shift_duration: 0.3
 # normal force down (Reference::time_to_liftoff) and the landed leg's up.
 load_transfer_duration: 0.1
 
-# Last 4-foot phase: the CoM moves to the centre of the four feet and stops, s.
+# First 4-foot phase (the CoP steps back to launch the CoM) and last one (the CoP moves to the
+# centre of the four feet; a settle phase of 5 cart-table time constants follows), s.
 final_shift_duration: 0.6
 
 # Swing apex above the higher end point, m (FootSplinePatternGenerator default step_height 0.1,
 # reference Sec. 2.3).
 step_height: 0.1
 
-# Distance of the CoM ground projection inside every edge of the 3-foot support triangle, m.
+# Distance of the planned CoP (cart-table ZMP) inside every edge of the 3-foot support
+# triangle, m; the CoM projection, smoother than the CoP, stays inside the triangle as well.
 # The xpp ZMP optimizer used 0.05–0.1 m per edge (reference Sec. 3); the margin also absorbs the
 # CoP shift from trunk moments, eq. (7).
 stability_margin: 0.06

@@ -25,6 +25,7 @@ nlohmann::json RunMetrics::to_json() const {
           {"com_error_rms_m", com_error_rms},
           {"com_error_max_m", com_error_max},
           {"max_stance_slip_m", max_slip},
+          {"max_foot_drift_m", max_foot_drift},
           {"torque_limit_violations", torque_limit_violations},
           {"friction_cone_violations", friction_cone_violations},
           {"max_torque_ratio", max_torque_ratio},
@@ -99,8 +100,13 @@ void RunRecorder::observe(const sim::StepSample& s) {
       const double ratio = ft / (c.friction * fn);
       m_.max_friction_ratio = std::max(m_.max_friction_ratio, ratio);
       cone_violation |= ratio > 1.01;
-      if (!in_contact_[idx(f)]) anchor_[idx(f)] = p;
-      m_.max_slip = std::max(m_.max_slip, (p - anchor_[idx(f)]).head<2>().norm());
+      if (!in_contact_[idx(f)]) {
+        anchor_[idx(f)] = p;
+        slid_[idx(f)] = 0.0;
+      }
+      slid_[idx(f)] += c.slip_velocity.norm() * world_.timestep();
+      m_.max_slip = std::max(m_.max_slip, slid_[idx(f)]);
+      m_.max_foot_drift = std::max(m_.max_foot_drift, (p - anchor_[idx(f)]).head<2>().norm());
       in_contact_[idx(f)] = true;
     } else {
       in_contact_[idx(f)] = false;

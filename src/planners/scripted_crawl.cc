@@ -18,6 +18,7 @@ using plan::Quintic3;
 constexpr double kMarginSlack = 0.005;
 // A foot closer than this to its target is not stepped.
 constexpr double kStepTolerance = 0.005;
+constexpr double kGravity = 9.81;
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -248,13 +249,19 @@ plan::MotionPlan ScriptedCrawl::plan(const CrawlStart& start, double goal_x,
     feet[idx(f)] = target;
   }
 
-  // CoM waypoints: per step, the entry and exit points of its swing phase inside the shrunk
-  // support triangle of its three stance feet. The exit heads for the centroid of the feet
-  // after the step; when the next step's triangle overlaps this one (hind then front foot on
-  // the same side) it is taken in the overlap, so the CoM flows on and the 4-foot phase between
-  // is only a short load transfer. Otherwise (the swing moves to the diagonal partner) the CoM
-  // must cross the diagonal band of width 2·margin, which the full CoM shift phase does: the
-  // paper's schedule has its 4-leg stance phases exactly there (Sec. IV-A2).
+  // Timeline and ZMP. Every step is a 4-foot phase, then the swing. The 4-foot phase is a full
+  // CoM shift where the next support triangle lies across the diagonal from the last one, and a
+  // short load transfer where the two triangles overlap (hind then front foot on one side): the
+  // paper's schedule puts its two 4-leg stance phases exactly at the crossings (Sec. IV-A2).
+  //
+  // The CoM is not interpolated between static waypoints: a rest-to-rest shift across the
+  // diagonal band at crawl speed needs several m/s², whose cart-table ZMP lies far outside the
+  // support polygon, and the robot tips over its diagonal. Instead the ZMP (CoP) is planned —
+  // held at a point inside each 3-foot support triangle (shrunk by the stability margin) during
+  // the swing, moved linearly during the 4-foot phases — and the CoM is the bounded solution of
+  // the cart-table model (2)-(3) for that ZMP: c̈ = ω² (c − u), ω² = g / h. It is found through
+  // the divergent component ξ = c + ċ/ω, integrated backwards from rest at the end, so the
+  // sway is as smooth as the dynamics allow and the ZMP is exactly where it was planned.
   const double m = P.stability_margin + kMarginSlack;
   const int ns = static_cast<int>(steps.size());
   std::vector<Polygon> tri(ns);
@@ -265,119 +272,136 @@ plan::MotionPlan ScriptedCrawl::plan(const CrawlStart& start, double goal_x,
       if (g != steps[i].foot) v[n++] = steps[i].feet_before[idx(g)].head<2>();
     tri[i] = shrunk_triangle(v[0], v[1], v[2], m);
   }
-  std::vector<Waypoint> wps;
-  std::vector<bool> is_swing;     // whether segment k (wps[k] → wps[k+1]) is a swing
-  std::vector<int> segment_step;  // the step of a swing segment
-  double t = start.t0;
-  wps.push_back(Waypoint{t, start.com, start.base_rpy});
-  Vec2 prev_exit = start.com.head<2>();
+  struct PhaseSpec {
+    double duration;
+    int step;             // the swinging step, -1 for a 4-foot phase
+    Vec2 zmp0, zmp1;      // linear ZMP over the phase
+    FootArray<Vec3> feet;  // feet at the end (for the attitude)
+  };
+  std::vector<PhaseSpec> phases;
+  // Swing ZMP: in the overlap with the next triangle when there is one (the CoM sways on to the
+  // next swing without crossing), else the point of the triangle nearest the feet's centroid
+  // (the least sway that keeps the margin).
+  std::vector<Vec2> zmp(ns);
   for (int i = 0; i < ns; ++i) {
-    const Step& s = steps[i];
-    FootArray<Vec3> feet_after = s.feet_before;
-    feet_after[idx(s.foot)] = s.to;
-    const Vec2 entry = closest_in_polygon(tri[i], prev_exit);
-    const bool flows = i > 0 && (entry - prev_exit).norm() < 1e-9;
-    // Exit: inside the overlap with the next triangle when there is one, at the overlap's
-    // vertex mean (deep inside, away from both diagonals: the CoM sways through it); else the
-    // point nearest the feet's centroid, which lies on the diagonal band to cross next.
-    Vec2 exit = closest_in_polygon(tri[i], centroid(feet_after));
+    FootArray<Vec3> after = steps[i].feet_before;
+    after[idx(steps[i].foot)] = steps[i].to;
+    zmp[i] = closest_in_polygon(tri[i], centroid(steps[i].feet_before));
     if (i + 1 < ns) {
       const Polygon overlap = intersect_convex(tri[i], tri[i + 1]);
-      if (overlap.size() >= 3) {
-        Vec2 mean = Vec2::Zero();
-        for (const Vec2& q : overlap) mean += q / static_cast<double>(overlap.size());
-        exit = mean;
-      }
+      if (overlap.size() >= 3) zmp[i] = closest_in_polygon(overlap, centroid(after));
     }
-    t += flows ? P.load_transfer_duration : P.com_shift_duration;
-    wps.push_back(waypoint(t, entry, s.feet_before));
-    is_swing.push_back(false);
-    segment_step.push_back(-1);
-    t += P.swing_duration;
-    wps.push_back(waypoint(t, exit, feet_after));
-    is_swing.push_back(true);
-    segment_step.push_back(i);
-    prev_exit = exit;
   }
-  // Finally all four feet down, CoM centred over them.
-  t += P.final_shift_duration;
-  wps.push_back(waypoint(t, centroid(feet), feet));
-  is_swing.push_back(false);
-  segment_step.push_back(-1);
-
-  // CoM through the waypoints: a C2 cubic spline per axis, clamped to rest at both ends (the
-  // minimum-curvature interpolant, so the CoM sways smoothly through the diagonal crossings
-  // instead of stopping at each phase). If a swing segment bows out of its triangle margin,
-  // fall back to per-phase quintics that stop where needed (always inside: a straight line
-  // between two points of a convex set stays in it).
-  const int nw = static_cast<int>(wps.size());
-  std::vector<double> times(nw);
-  std::array<std::vector<double>, 3> values;
-  for (int k = 0; k < nw; ++k) {
-    times[k] = wps[k].t;
-    for (int a = 0; a < 3; ++a) values[a].push_back(wps[k].com[a]);
+  const Vec2 start_xy = start.com.head<2>();
+  for (int i = 0; i < ns; ++i) {
+    const bool flows = i > 0 && intersect_convex(tri[i - 1], tri[i]).size() >= 3;
+    const double d = i == 0 ? P.final_shift_duration : (flows ? P.load_transfer_duration
+                                                              : P.com_shift_duration);
+    phases.push_back({d, -1, i == 0 ? start_xy : zmp[i - 1], zmp[i], steps[i].feet_before});
+    FootArray<Vec3> after = steps[i].feet_before;
+    after[idx(steps[i].foot)] = steps[i].to;
+    phases.push_back({P.swing_duration, i, zmp[i], zmp[i], after});
   }
-  std::array<plan::CubicSpline, 3> spline;
-  for (int a = 0; a < 3; ++a) spline[a] = plan::CubicSpline::clamped(times, values[a], 0.0, 0.0);
-  std::vector<Quintic3> com_segments(nw - 1);
-  for (int k = 0; k + 1 < nw; ++k)
-    com_segments[k] =
-        Quintic3::from_axes(spline[0].segment_polynomial(k), spline[1].segment_polynomial(k),
-                            spline[2].segment_polynomial(k));
-  auto stance_triangle = [&](int k) {
-    const Step& s = steps[segment_step[k]];
-    std::array<Vec2, 3> v;
-    int n = 0;
-    for (Foot g : kFeet)
-      if (g != s.foot) v[n++] = s.feet_before[idx(g)].head<2>();
-    return v;
-  };
-  auto inside_margin = [&](const Quintic3& q, const std::array<Vec2, 3>& v) {
-    for (int j = 0; j <= 100; ++j) {
-      const Vec2 p = q.pos(q.duration() * j / 100.0).head<2>();
-      if (triangle_margin(p, v[0], v[1], v[2]) < P.stability_margin) return false;
-    }
-    return true;
-  };
-  bool spline_ok = true;
-  for (int k = 0; k + 1 < nw && spline_ok; ++k)
-    if (is_swing[k]) spline_ok = inside_margin(com_segments[k], stance_triangle(k));
+  // Finally all four feet down: the ZMP moves to their centroid and stays while the CoM comes
+  // to rest over it (a settle phase of a few cart-table time constants).
+  const Vec2 end_xy = centroid(feet);
+  const Vec2 last_zmp = ns > 0 ? zmp[ns - 1] : start_xy;
+  const double omega = std::sqrt(kGravity / P.body_height);
+  phases.push_back({P.final_shift_duration, -1, last_zmp, end_xy, feet});
+  phases.push_back({5.0 / omega, -1, end_xy, end_xy, feet});
 
-  if (!spline_ok) {
-    // Fallback: quintic Hermite pieces, velocities by central differences, zero where a swing
-    // piece would leave its triangle margin.
-    std::vector<Vec3> vel(nw, Vec3::Zero());
-    for (int k = 1; k + 1 < nw; ++k)
-      vel[k] = (wps[k + 1].com - wps[k - 1].com) / (wps[k + 1].t - wps[k - 1].t);
-    auto segment = [&](int k) {
-      return Quintic3(wps[k].com, vel[k], Vec3::Zero(), wps[k + 1].com, vel[k + 1], Vec3::Zero(),
-                      wps[k + 1].t - wps[k].t);
+  // Backward pass: ξ at every phase start, from ξ = u at the end. Within a phase with
+  // u(t) = u0 + s t: ξ(0) = u0 + s/ω + (ξ(T) − u1 − s/ω) e^{−ωT}.
+  const int np = static_cast<int>(phases.size());
+  std::vector<Vec2> xi(np + 1);
+  xi[np] = phases[np - 1].zmp1;
+  auto backward = [&](int k) {
+    const PhaseSpec& ph = phases[k];
+    const Vec2 slope = (ph.zmp1 - ph.zmp0) / ph.duration;
+    xi[k] = ph.zmp0 + slope / omega +
+            (xi[k + 1] - ph.zmp1 - slope / omega) * std::exp(-omega * ph.duration);
+  };
+  for (int k = np - 1; k >= 1; --k) backward(k);
+  // The first phase's initial ZMP is free: it is chosen so that ξ(t0) = c0 (the robot starts
+  // at rest, ċ0 = 0), i.e. the ZMP first steps back to launch the CoM. ξ(0) is affine in u_a.
+  {
+    PhaseSpec& ph = phases[0];
+    const double wT = omega * ph.duration, e = std::exp(-wT);
+    const double coef = 1.0 - (1.0 - e) / wT;
+    const Vec2 rest = ph.zmp1 / wT + (xi[1] - ph.zmp1 - ph.zmp1 / wT) * e;
+    ph.zmp0 = (start_xy - rest) / coef;
+    backward(0);
+  }
+  // Forward pass: with a = ξ(0) − u0 − s/ω, the CoM over a phase is
+  // c(t) = u0 + s t + (a/2) e^{ωt} + K e^{−ωt}, K = c(0) − u0 − a/2, and c̈ = ω² (c − u).
+  struct CoMState {
+    Vec2 p, v, a;
+  };
+  std::vector<CoMState> knots(np + 1);
+  Vec2 c = start_xy;
+  for (int k = 0; k < np; ++k) {
+    const PhaseSpec& ph = phases[k];
+    const Vec2 s = (ph.zmp1 - ph.zmp0) / ph.duration;
+    const Vec2 a = xi[k] - ph.zmp0 - s / omega;
+    const Vec2 K = c - ph.zmp0 - a / 2;
+    auto eval = [&](double t) {
+      const double ep = std::exp(omega * t), em = std::exp(-omega * t);
+      return CoMState{ph.zmp0 + s * t + a / 2 * ep + K * em,
+                      s + a * (omega / 2) * ep - K * omega * em,
+                      omega * omega * (a / 2 * ep + K * em)};
     };
-    for (int k = 0; k + 1 < nw; ++k) {
-      if (is_swing[k] && !inside_margin(segment(k), stance_triangle(k))) {
-        vel[k].setZero();
-        vel[k + 1].setZero();
-      }
-    }
-    for (int k = 0; k + 1 < nw; ++k) com_segments[k] = segment(k);
+    if (k == 0) knots[0] = eval(0.0);
+    knots[k + 1] = eval(ph.duration);
+    c = knots[k + 1].p;
+  }
+  // After the settle phase the remaining motion is e^{-5} of the last sway (sub-millimetre):
+  // end exactly at rest over the ZMP.
+  knots[np] = CoMState{end_xy, Vec2::Zero(), Vec2::Zero()};
+
+  // CoM z on the terrain under the CoM, attitude from the plane through the feet.
+  std::vector<double> times(np + 1), z(np + 1);
+  std::vector<Vec3> rpy(np + 1);
+  times[0] = start.t0;
+  z[0] = start.com.z();
+  rpy[0] = start.base_rpy;
+  for (int k = 0; k < np; ++k) {
+    times[k + 1] = times[k] + phases[k].duration;
+    z[k + 1] = ground(knots[k + 1].p) + P.body_height;
+    const Vec2 rp = support_plane_roll_pitch(phases[k].feet, yaw);
+    rpy[k + 1] = Vec3(rp[0], rp[1], yaw);
+  }
+  // A phase's CoM is the quintic with the exact cart-table state at both ends (its error inside
+  // the phase is far below a millimetre for ωT ≤ 2); z gets central-difference knot velocities.
+  std::vector<Quintic3> com_segments(np);
+  for (int k = 0; k < np; ++k) {
+    const double T = phases[k].duration;
+    auto zvel = [&](int i) {
+      if (i == 0 || i == np) return 0.0;
+      return (z[i + 1] - z[i - 1]) / (times[i + 1] - times[i - 1]);
+    };
+    std::array<plan::Quintic, 3> axes;
+    for (int a = 0; a < 2; ++a)
+      axes[a] = plan::Quintic(knots[k].p[a], knots[k].v[a], knots[k].a[a], knots[k + 1].p[a],
+                              knots[k + 1].v[a], knots[k + 1].a[a], T);
+    axes[2] = plan::Quintic(z[k], zvel(k), 0.0, z[k + 1], zvel(k + 1), 0.0, T);
+    com_segments[k] = Quintic3::from_axes(axes[0], axes[1], axes[2]);
   }
 
   // Phases.
   MotionPlan out;
   feet = start.feet;
-  int si = 0;
-  for (int k = 0; k + 1 < nw; ++k) {
+  for (int k = 0; k < np; ++k) {
     Phase ph;
-    ph.t_start = wps[k].t;
-    ph.duration = wps[k + 1].t - wps[k].t;
+    ph.t_start = times[k];
+    ph.duration = phases[k].duration;
     ph.com = com_segments[k];
-    ph.rpy = Quintic3::rest_to_rest(wps[k].rpy, wps[k + 1].rpy, ph.duration);
+    ph.rpy = Quintic3::rest_to_rest(rpy[k], rpy[k + 1], ph.duration);
     ph.foot_start = feet;
-    if (is_swing[k]) {
-      const Step& s = steps[si++];
-      ph.stance[idx(s.foot)] = false;
-      ph.swing[idx(s.foot)] = plan::SwingTrajectory(s.from, s.to, ph.duration, P.step_height);
-      feet[idx(s.foot)] = s.to;
+    if (phases[k].step >= 0) {
+      const Step& st = steps[phases[k].step];
+      ph.stance[idx(st.foot)] = false;
+      ph.swing[idx(st.foot)] = plan::SwingTrajectory(st.from, st.to, ph.duration, P.step_height);
+      feet[idx(st.foot)] = st.to;
     }
     ph.foot_end = feet;
     out.append(std::move(ph));

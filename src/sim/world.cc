@@ -190,6 +190,14 @@ void World::cache_foot_contacts() {
         best[idx(f)] = cf[0];
         fc.normal = normal;
         fc.friction = c.friction[0];
+        // Velocity of the foot's material point at the contact: v_centre + ω × (p_c − centre).
+        mjtNum vel[6];
+        mj_objectVelocity(m_, d_, mjOBJ_GEOM, g, vel, 0);
+        const Vec3 w(vel[0], vel[1], vel[2]), v(vel[3], vel[4], vel[5]);
+        const Vec3 arm = Vec3(c.pos[0], c.pos[1], c.pos[2]) -
+                         Vec3(d_->geom_xpos[3 * g], d_->geom_xpos[3 * g + 1], d_->geom_xpos[3 * g + 2]);
+        const Vec3 vc = v + w.cross(arm);
+        fc.slip_velocity = vc - vc.dot(normal) * normal;
       }
     }
   }

@@ -99,6 +99,22 @@ TEST(WbcClosedLoop, StandsOnTwentyDegreeSlopeInsideTheCones) {
   RecordProperty("slope20_max_slip_m", std::to_string(r.metrics.max_slip));
 }
 
+// (d, comparison) The same controller with friction cones about world z instead of the terrain
+// normal: the forces it asks for lean further out of the true cones, up to their boundary.
+TEST(WbcClosedLoop, WorldZConesOnTheSlopeUseMoreFriction) {
+  Config cfg = Config::load_default();
+  Scenario terrain_normal(wbc_options(slope20_file(), 3.0), cfg);
+  const eval::ScenarioResult rn = terrain_normal.run();
+  cfg.set("wbc.friction.terrain_normal=false");
+  Scenario world_z(wbc_options(slope20_file(), 3.0), cfg);
+  const eval::ScenarioResult rz = world_z.run();
+  ASSERT_FALSE(rn.metrics.fell);
+  EXPECT_GT(rz.metrics.max_friction_ratio, rn.metrics.max_friction_ratio);
+  RecordProperty("slope20_world_z_max_friction_ratio", std::to_string(rz.metrics.max_friction_ratio));
+  RecordProperty("slope20_world_z_max_slip_m", std::to_string(rz.metrics.max_slip));
+  RecordProperty("slope20_world_z_fell", rz.metrics.fell ? "true" : "false");
+}
+
 // (c) Crawling 3 m on flat ground at ≥ 8 cm/s with no stance-foot slip over 1 cm and no torque
 // over its limit, at the paper's 250 Hz.
 TEST(WbcClosedLoop, CrawlsThreeMetresOnFlatGround) {
@@ -120,6 +136,7 @@ TEST(WbcClosedLoop, CrawlsThreeMetresOnFlatGround) {
   EXPECT_EQ(r.metrics.controller_failures, 0);
   RecordProperty("crawl_speed_mps", std::to_string(speed));
   RecordProperty("crawl_max_slip_m", std::to_string(r.metrics.max_slip));
+  RecordProperty("crawl_max_foot_drift_m", std::to_string(r.metrics.max_foot_drift));
   RecordProperty("crawl_com_rms_m", std::to_string(r.metrics.com_error_rms));
 }
 
@@ -136,6 +153,7 @@ TEST(WbcClosedLoop, CrawlsUpTheTenDegreeRamp) {
   EXPECT_EQ(r.metrics.torque_limit_violations, 0);
   EXPECT_EQ(r.metrics.controller_failures, 0);
   RecordProperty("ramp10_max_slip_m", std::to_string(r.metrics.max_slip));
+  RecordProperty("ramp10_max_foot_drift_m", std::to_string(r.metrics.max_foot_drift));
 }
 
 // (e, closed-loop part) The same controller at 1 kHz also walks.

@@ -58,18 +58,25 @@ void check_crawl(const plan::MotionPlan& mp, const terrain::TerrainModel& terrai
 
   plan::Reference r, prev;
   const double dt = 0.002;
-  double min_margin = 1e9;
+  double min_margin = 1e9, min_com_margin = 1e9;
   bool first = true;
   for (double t = mp.t_start(); t <= mp.t_end() + 1e-9; t += dt) {
     mp.sample(t, r);
     std::vector<Vec2> stance;
     for (Foot f : kFeet)
       if (r.in_contact[idx(f)]) stance.push_back(r.foot_pos[idx(f)].head<2>());
-    // Static stability in the 3-foot phases.
+    // Stability in the 3-foot phases: the cart-table ZMP (CoP) keeps the margin inside the
+    // support triangle (dynamic balance), and the CoM projection stays inside it too (static
+    // balance: the robot would not tip even if it froze).
     if (stance.size() == 3) {
-      const double m = triangle_margin(r.com_pos.head<2>(), stance[0], stance[1], stance[2]);
-      min_margin = std::min(min_margin, m);
-      EXPECT_GE(m, p.stability_margin - 1e-3) << "t = " << t;
+      const double h = r.com_pos.z() - terrain.height(r.com_pos.x(), r.com_pos.y());
+      const Vec2 zmp = r.com_pos.head<2>() - (h / 9.81) * r.com_acc.head<2>();
+      const double mz = triangle_margin(zmp, stance[0], stance[1], stance[2]);
+      const double mc = triangle_margin(r.com_pos.head<2>(), stance[0], stance[1], stance[2]);
+      min_margin = std::min(min_margin, mz);
+      EXPECT_GE(mz, p.stability_margin - 1e-3) << "t = " << t;
+      EXPECT_GT(mc, 0.0) << "t = " << t;
+      min_com_margin = std::min(min_com_margin, mc);
     }
     if (!first) {
       for (Foot f : kFeet) {
@@ -90,6 +97,8 @@ void check_crawl(const plan::MotionPlan& mp, const terrain::TerrainModel& terrai
     prev = r;
     first = false;
   }
+  ::testing::Test::RecordProperty("min_zmp_margin_m", std::to_string(min_margin));
+  ::testing::Test::RecordProperty("min_com_margin_m", std::to_string(min_com_margin));
   // Position and velocity continuous across every phase boundary.
   plan::Reference a, b;
   for (int k = 1; k < mp.num_phases(); ++k) {
@@ -168,7 +177,9 @@ TEST(ScriptedCrawl, GoalAtStartOnlyCentresAndBadInputThrows) {
   const FlatTerrain terrain;
   const ScriptedCrawl crawl(p);
   const auto mp = crawl.plan(start_on(terrain, p), 0.0, terrain);
-  EXPECT_EQ(mp.num_phases(), 1);
+  // Nothing to step: only the 4-foot centring and settle phases.
+  for (const auto& ph : mp.phases()) EXPECT_EQ(ph.num_stance(), 4);
+  EXPECT_LE(mp.num_phases(), 2);
   EXPECT_THROW(crawl.plan(start_on(terrain, p), -1.0, terrain), std::invalid_argument);
   CrawlParams bad = p;
   bad.gait_order = {Foot::LF, Foot::LF, Foot::RH, Foot::RF};

@@ -21,8 +21,12 @@ struct RunMetrics {
   std::string stop_reason;
   // Tracking (only over steps where the reference is valid).
   double com_error_mean = 0, com_error_max = 0, com_error_rms = 0;
-  // Stance-foot slip: the largest horizontal drift of a foot during one continuous contact.
+  // Stance-foot slip: the largest distance a foot slides (its material point at the contact,
+  // integrated over one continuous contact). A round foot also rolls, which moves its centre
+  // without sliding: that is max_foot_drift, the largest horizontal drift of the foot centre
+  // during one contact.
   double max_slip = 0;
+  double max_foot_drift = 0;
   // Steps where a measured joint torque exceeds its limit, or a measured contact force leaves
   // its friction cone (tangential > μ·normal, 1 % tolerance for MuJoCo's soft contact).
   long torque_limit_violations = 0;
@@ -58,6 +62,7 @@ class RunRecorder {
   bool first_ = true;
   FootArray<bool> in_contact_{};
   FootArray<Vec3> anchor_{};
+  FootArray<double> slid_{};
 };
 
 // Writes metrics.json and log.csv into `dir` (created), each through a temporary name.

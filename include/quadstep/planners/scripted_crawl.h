@@ -1,10 +1,13 @@
 #pragma once
-// ScriptedCrawl: a statically stable crawl along +x on flat or gently sloped ground, to prove
-// the whole-body controller before the real planners exist. Each step is a 4-foot CoM shift
-// into the support triangle of the next three stance feet (shrunk by a stability margin), then
-// the swing of one foot to its nominal foothold around the future body position; the CoM keeps
-// moving inside that triangle during the swing. Also builds the stand-still and CoM-sinusoid
-// plans used by the controller's tracking tests.
+// ScriptedCrawl: a statically and dynamically stable crawl along +x on flat or gently sloped
+// ground, to prove the whole-body controller before the real planners exist. Each step is a
+// 4-foot phase, then the swing of one foot to its nominal foothold around the future body
+// position. The CoP (ZMP) is planned — held inside the support triangle of the three stance
+// feet, shrunk by the stability margin, during each swing and moved linearly in the 4-foot
+// phases — and the CoM is the cart-table trajectory (eqs. 2-3) that realizes it, as per-phase
+// quintics matching the exact cart-table state at the phase boundaries. The CoM projection
+// then stays inside every support triangle as well. Also builds the stand-still and
+// CoM-sinusoid plans used by the controller's tracking tests.
 #include <array>
 
 #include "quadstep/core/config.h"

@@ -19,6 +19,10 @@ struct FootContact {
   Vec3 force = Vec3::Zero();
   Vec3 normal = Vec3::UnitZ();
   double friction = 0.0;
+  // Tangential velocity of the foot's material point at the contact (world frame): zero when the
+  // sphere sticks or rolls, non-zero when it slides. (The sphere centre moves while it rolls, so
+  // the centre's motion is not slip.)
+  Vec3 slip_velocity = Vec3::Zero();
 };
 
 class World {
