@@ -289,6 +289,19 @@ TextSize Image::text_size(const std::string& s, double scale) {
   return {static_cast<int>(std::ceil(w * scale)), static_cast<int>(std::ceil(h * scale))};
 }
 
+void Image::text_up(double cx, double cy, const std::string& s, Color c, double scale) {
+  if (s.empty() || !finite(cx, cy) || !(scale > 0.0)) return;
+  // Drawn upright on a scratch canvas (room for descenders), then copied turned.
+  const TextSize ts = text_size(s, scale);
+  Image tmp(ts.width + 2, ts.height + 2 + static_cast<int>(std::ceil(3 * scale)), colors::kWhite);
+  tmp.text(1, 1, s, colors::kBlack, scale);
+  const int x0 = static_cast<int>(std::lround(cx - tmp.height() / 2.0));
+  const int y0 = static_cast<int>(std::lround(cy + tmp.width() / 2.0));
+  for (int j = 0; j < tmp.height(); ++j)
+    for (int i = 0; i < tmp.width(); ++i)
+      if (tmp.at(i, j) == colors::kBlack) set(x0 + j, y0 - i, c);
+}
+
 void Image::blit(const Image& src, int x, int y) {
   for (int j = 0; j < src.height(); ++j) {
     const int ty = y + j;

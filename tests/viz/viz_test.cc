@@ -4,12 +4,15 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
 #include "quadstep/core/error.h"
 #include "quadstep/viz/colormap.h"
+#include "quadstep/viz/grid_image.h"
 #include "quadstep/viz/image.h"
+#include "quadstep/viz/plot.h"
 #include "quadstep/viz/png.h"
 
 namespace quadstep::viz {
@@ -245,6 +248,103 @@ TEST(ColorMap, ColorBarDrawsGradientTicksAndLabel) {
   // Something (tick numbers) right of the bar and a label above it.
   EXPECT_GT(count(img, kBlack, 41, 40, 199, 240), 20);
   EXPECT_GT(count(img, kBlack, 20, 0, 199, 38), 5);
+}
+
+// Pictures for a person to look at: written when QUADSTEP_VIZ_DEMO_DIR is set.
+void maybe_keep(const std::string& name, const Image& img) {
+  if (const char* dir = std::getenv("QUADSTEP_VIZ_DEMO_DIR"); dir != nullptr && *dir != '\0')
+    write_png(std::filesystem::path(dir) / name, img);
+}
+
+TEST(Plot, DrawsSeriesLimitsTitleAndLegend) {
+  const Color series_color{10, 20, 200};
+  Plot plot("joint torque", "t [s]", "tau [Nm]");
+  std::vector<double> t, y, y2;
+  for (int i = 0; i <= 200; ++i) {
+    t.push_back(i * 0.01);
+    y.push_back(100 * std::sin(i * 0.05));
+    y2.push_back(i == 100 ? NAN : 50 * std::cos(i * 0.05));
+  }
+  plot.add_series("hfe", t, y, series_color, 2.0);
+  plot.add_series("kfe (dashed)", t, y2, std::nullopt, 2.0, true);
+  plot.add_limits(-150, 150, "150 Nm limit");
+  const Image img = plot.render(700, 420);
+  maybe_keep("plot.png", img);
+  EXPECT_EQ(img.width(), 700);
+  EXPECT_GT(count(img, series_color), 300);
+  // The limit bands are shaded in a light red: pixels that are reddish but not white.
+  int shaded = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      const Color c = img.at(x, y);
+      shaded += (c.r >= 245 && c.g < 245 && c.g > 200 && c.g == c.b) ? 1 : 0;
+    }
+  EXPECT_GT(shaded, 1000);
+  // Title text in the top band.
+  EXPECT_GT(count(img, kBlack, 0, 0, 699, 24), 30);
+
+  // A fixed range clips the series to the data area: nothing of its colour near the edges.
+  Plot clipped;
+  clipped.add_series("s", {0, 1, 2}, {0, 10, 0}, series_color, 3.0).set_y_range(0, 5);
+  clipped.show_legend(false);
+  const Image c = clipped.render(300, 200);
+  EXPECT_EQ(count(c, series_color, 0, 0, 299, 7), 0);
+  EXPECT_GT(count(c, series_color), 50);
+}
+
+TEST(Plot, EmptyAndDegenerateDataDoNotCrash) {
+  Plot p("nothing");
+  Image a = p.render(200, 100);
+  p.add_series("flat", {1, 1}, {2, 2});
+  Image b = p.render(200, 100);
+  p.add_series("one", {0}, {NAN});
+  Image c = p.render(40, 20);  // too small for a data area: frame only
+  EXPECT_EQ(c.width(), 40);
+}
+
+TEST(GridImage, CellsLandWhereTheWorldSaysAndNanIsUnknown) {
+  // 10 x 5 cells of 0.1 m, origin (cell (0,0) centre) at (1.0, -0.2); value = ix; cell (7, 3)
+  // unknown.
+  std::vector<float> v(50);
+  for (int iy = 0; iy < 5; ++iy)
+    for (int ix = 0; ix < 10; ++ix) v[iy * 10 + ix] = static_cast<float>(ix);
+  v[3 * 10 + 7] = NAN;
+  const ColorScale scale{ColorMap::kViridis, 0.0, 9.0};
+  GridImage g({10, 5, Vec2(1.0, -0.2), 0.1, v}, scale, {"test grid", "ix", 400, 2.0});
+  EXPECT_NEAR(g.pixels_per_meter(), 400.0, 1e-9);
+  EXPECT_EQ(g.map().width(), 400);
+  EXPECT_EQ(g.map().height(), 200);
+  auto pix = [&](double x, double y) {
+    const Vec2 p = g.to_pixel({x, y});
+    return g.map().at(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+  };
+  EXPECT_EQ(pix(1.0, -0.2), scale(0));
+  EXPECT_EQ(pix(1.9, -0.2), scale(9));
+  EXPECT_EQ(pix(1.3, 0.2), scale(3));  // +y is up: the top row is iy = 4
+  EXPECT_EQ(pix(1.7, 0.1), kUnknownColor);
+  // World corners map to the map's corner pixels.
+  const Vec2 lo = g.to_pixel({0.95, -0.25});
+  EXPECT_NEAR(lo.x(), -0.5, 1e-9);
+  EXPECT_NEAR(lo.y(), 199.5, 1e-9);
+
+  // Overlays in world coordinates.
+  g.marker({1.25, 0.0}, kRed, Marker::kDisc, 10);
+  EXPECT_EQ(pix(1.25, 0.0), kRed);
+  g.path({{1.0, 0.2}, {1.9, 0.2}}, kBlack, 3.0);
+  EXPECT_EQ(pix(1.5, 0.2), kBlack);
+  g.polygon({{1.05, -0.15}, {1.35, -0.15}, {1.35, 0.0}}, colors::kBlue, 0.5);
+  g.legend({{"foothold", kRed, true, Marker::kDisc}, {"CoM", kBlack}});
+
+  const Image full = g.image();
+  maybe_keep("grid.png", full);
+  EXPECT_GT(full.width(), 400 + 60);
+  EXPECT_GT(full.height(), 200 + 40);
+  // The colour bar's gradient sits right of the map.
+  int viridis_end = 0;
+  for (int y = 0; y < full.height(); ++y)
+    for (int x = 0; x < full.width(); ++x) viridis_end += full.at(x, y) == scale(9) ? 1 : 0;
+  EXPECT_GT(viridis_end, g.map().height());  // map column 9 plus the bar's top rows
+  EXPECT_THROW(GridImage({3, 3, Vec2::Zero(), 0.1, v}, scale, {}), std::invalid_argument);
 }
 
 TEST(Png, RoundTrip) {

@@ -95,6 +95,9 @@ class Image {
   // pitch 12.
   void text(double x, double y, const std::string& s, Color c, double scale = 1.0);
   static TextSize text_size(const std::string& s, double scale = 1.0);
+  // The same text turned 90 degrees counter-clockwise (reading upwards), centred on (cx, cy):
+  // for vertical axis labels.
+  void text_up(double cx, double cy, const std::string& s, Color c, double scale = 1.0);
 
   // ---- composition ----
   // Copies `src` with its top-left at (x, y), clipped.
