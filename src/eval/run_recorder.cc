@@ -48,6 +48,9 @@ RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz) : world_(w
       for (const char* j : {"haa", "hfe", "kfe"})
         csv_ += ",tau_" + std::string(foot_name(f)) + "_" + j;
     for (Foot f : kFeet) csv_ += ",fz_" + std::string(foot_name(f));
+    for (Foot f : kFeet)
+      for (const char* axis : {"x", "y", "z"})
+        csv_ += ",foot_" + std::string(foot_name(f)) + "_" + axis;
     csv_ += "\n";
   }
 }
@@ -131,6 +134,10 @@ void RunRecorder::observe(const sim::StepSample& s) {
     for (Foot f : kFeet) add(contacts[idx(f)].active ? 1 : 0);
     for (int a = 0; a < m->nu; ++a) add(d->actuator_force[a]);
     for (Foot f : kFeet) add(contacts[idx(f)].force.z());
+    for (Foot f : kFeet) {
+      const Vec3 p = world_.foot_position(f);
+      for (int i = 0; i < 3; ++i) add(p[i]);
+    }
     csv_ += "\n";
   }
 }
