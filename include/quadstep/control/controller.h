@@ -3,17 +3,13 @@
 // update() runs at the controller rate (250 Hz to 1 kHz) and computes the feed-forward torques
 // and joint set-points from a Reference; torques() runs every physics step (1 kHz) and adds the
 // joint PD (34) on the latest set-points.
+#include "quadstep/core/robot_state.h"
 #include "quadstep/core/types.h"
 #include "quadstep/plan/reference.h"
 
 namespace quadstep::control {
 
-// Estimated robot state, MuJoCo coordinates (see robot/robot_model.h).
-struct RobotState {
-  double t = 0.0;
-  VecQ q = VecQ::Zero();
-  VecV v = VecV::Zero();
-};
+using quadstep::RobotState;
 
 // Counters every controller reports (QP failures, fallbacks, ...).
 struct ControllerStats {

@@ -7,32 +7,13 @@
 #include <vector>
 
 #include "quadstep/control/controller.h"
-#include "quadstep/plan/motion_plan.h"
+#include "quadstep/plan/reference_source.h"
 #include "quadstep/sim/world.h"
 
 namespace quadstep::sim {
 
-// Where the controller's reference comes from: a fixed plan, or a planner that replans.
-class ReferenceSource {
- public:
-  virtual ~ReferenceSource() = default;
-  virtual void reference(const control::RobotState& state, plan::Reference& ref) = 0;
-  // True once the source has nothing more to do (the goal is reached and the plan is over).
-  virtual bool finished(double t) const = 0;
-};
-
-// A fixed MotionPlan as a reference source.
-class PlanReference final : public ReferenceSource {
- public:
-  explicit PlanReference(const plan::MotionPlan& plan) : plan_(plan) {}
-  void reference(const control::RobotState& state, plan::Reference& ref) override {
-    plan_.sample(state.t, ref);
-  }
-  bool finished(double t) const override { return t >= plan_.duration(); }
-
- private:
-  const plan::MotionPlan& plan_;
-};
+using plan::PlanReference;
+using plan::ReferenceSource;
 
 struct Push {
   double start = 0.0;     // s
