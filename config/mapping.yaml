@@ -1,0 +1,111 @@
+# Terrain mapping (paper Sec. III): depth sensor, OctoMap occupancy map, terrain costmap.
+# Each value names its source: "paper" (the T-RO paper), "authors" (their terrain-server /
+# octomap_server configs, reference/hyq-and-authors-parameters.md §2.1), or "ours" with the reason.
+
+sensor:
+  # Front face of HyQ's trunk box (half length 0.5 m, models/hyq/hyq.xml), 5 cm up: paper Fig. 2
+  # (an RGB-D camera on a pan/tilt unit at the front of the robot); exact numbers ours.
+  mount_position: [0.5, 0.0, 0.05]
+  # Centre tilt below the horizon [deg]. Ours: with the 45° vertical FOV and the tilt sweep it
+  # covers from about 0.1 m to 1.4 m ahead of the sensor at HyQ's 0.6 m stance height.
+  tilt_deg: 55.0
+  # Asus Xtion field of view (the paper's sensor, Fig. 2): 58° × 45°.
+  fov_horizontal_deg: 58.0
+  fov_vertical_deg: 45.0
+  # Rays per scan: 160 × 120 = 19200 (the Xtion's QQVGA mode; ours, sized to the 50 ms budget:
+  # bench/mapping_bench.cc).
+  width: 160
+  height: 120
+  # Range [m]: max 1.5 from the authors' octomap_server launch (sensor max_range 1.5); min ours
+  # (the simulated sensor has no 0.8 m Xtion blind zone, and the ground 0.2 m ahead matters).
+  min_range: 0.2
+  max_range: 1.5
+  # Scan rate [Hz]. Ours: the paper needed >= 2 Hz for the map (Sec. III); 20 Hz is our budget.
+  rate_hz: 20.0
+  # Pan/tilt sweep: left/right and up/down at 1 Hz (paper Fig. 2); amplitudes ours (±30° pan
+  # widens the strip to about the 2.5 m area width at 1.5 m; ±10° tilt moves the near edge).
+  pan_amplitude_deg: 30.0
+  pan_frequency_hz: 1.0
+  tilt_amplitude_deg: 10.0
+  tilt_frequency_hz: 1.0
+  # Axial depth noise sigma(d) = scale (a + b (d - c)^2) [m]: Nguyen et al. 2012 Kinect model,
+  # the default of elevation_mapping's KinectSensorProcessor (reference/anchors.md B.1).
+  noise_scale: 1.0
+  noise_abc: [0.0012, 0.0019, 0.4]
+  seed: 1
+
+occupancy:
+  # 2 cm voxels: paper Sec. III and Fig. 2; authors' octomap_server resolution 0.02.
+  resolution: 0.02
+  # Sensor model: octomap_server defaults (the authors ran octomap_server; anchors.md B.5).
+  prob_hit: 0.7
+  prob_miss: 0.4
+  clamp_min: 0.12
+  clamp_max: 0.97
+  # Free-space clearing (ours; include/quadstep/mapping/occupancy_map.h). Only the last
+  # clear_distance [m] of each ray is traversed: plain insertPointCloud traverses the whole ray
+  # (~0.5 s per 19k-point scan here, reference/mujoco-2.2.2-notes.md). 0.3 m along a ray that
+  # descends at >= 30° reaches >= 15 cm above the surface: enough to remove an obstacle of that
+  # height in one sweep; taller ones are cleared from the rays that pass over their top.
+  clear_distance: 0.3
+  # No clearing within this height above the hit [m] (1.5 voxels): grazing rays would otherwise
+  # carve the surface voxels next to the one they end in.
+  surface_margin: 0.03
+  # A voxel's mean point moving less than this [m] is not reported as a change (ours: 1/5 of
+  # the 1 cm height target, so noise averaging does not trigger recomputes every scan).
+  change_tolerance: 0.002
+  # Running-mean window of a voxel's points (ours: converges within ~3 scans at 20 Hz, then
+  # follows a slowly moving surface as an exponential average).
+  max_points_per_voxel: 64
+
+terrain:
+  # Costmap grid 2 cm (paper Sec. III-A, IV-C), area of interest 2.5 m × 5.5 m (paper Sec. III-A).
+  resolution: 0.02
+  length: 5.5
+  width: 2.5
+  # Of the 5.5 m, this much behind the robot's base [m] (ours: the hind feet and a margin; the
+  # authors' interest region is an ellipse ahead plus a circle of radius 1.5 behind).
+  behind: 1.5
+  # PCA neighbourhood ±2 voxel keys in x, y, z (authors: terrain-server 5×5×5 neighbours).
+  pca_radius: 2
+  # Fewer occupied neighbours than this: no normal (ours: a plane needs a few, noise needs more).
+  min_pca_points: 6
+  # Below this curvature sigma the height is the local plane at the cell centre (ours; on the
+  # built-in terrains planar patches give sigma < 0.005 and edges > 0.03).
+  planar_curvature: 0.02
+  features:
+    height_deviation:
+      # Table I (paper): f_flat 0.01 m, f_max 0.06 m, T_max 1. Window: authors' IJRR
+      # terrain_map.yaml (square_size 0.12 -> ±0.12 m, sampled at 0.02).
+      flat: 0.01
+      max: 0.06
+      max_cost: 1.0
+      window_half: 0.12
+      window_resolution: 0.02
+      # Authors' IJRR weight 1 (the only enabled feature there).
+      weight: 1.0
+      # min_allowed_height (absolute z, cells below are forbidden): the terrain's own value is
+      # used when it has one (terrains/*.yaml, the authors' -0.10); set one here to override.
+      # min_allowed_height: -0.10
+    slope:
+      # Table I (paper): 1° and 70°, T_max 1.
+      flat_deg: 1.0
+      max_deg: 70.0
+      max_cost: 1.0
+      # Ours: the authors disabled slope (IJRR); half weight keeps a 20° ramp cheap (0.16) but
+      # not free. The total is clipped to [0, 1].
+      weight: 0.5
+    curvature:
+      # Ours (the paper's T_c is unusable with eq. 1's sigma in [0, 1/3]; see terrain_map.h):
+      # log barrier on sigma, 0 up to 0.02 (noise on a plane), T_max from 0.12 (a step edge).
+      flat: 0.02
+      max: 0.12
+      max_cost: 1.0
+      weight: 0.5
+    drop:
+      # Cells within `window` [m] of a known cell more than `height` [m] lower or higher get the
+      # maximum cost (ours): height 0.10 as the authors' min_allowed_height below a 0 floor;
+      # window 0.08 = the paper's 4 cm foothold inaccuracy (Sec. III-A 1) plus the strip a gap's
+      # near edge hides from the sensor.
+      height: 0.10
+      window: 0.08
