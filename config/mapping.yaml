@@ -68,8 +68,9 @@ terrain:
   behind: 1.5
   # PCA neighbourhood ±2 voxel keys in x, y, z (authors: terrain-server 5×5×5 neighbours).
   pca_radius: 2
-  # Fewer occupied neighbours than this: no normal (ours: a plane needs a few, noise needs more).
-  min_pca_points: 6
+  # Fewer occupied neighbours than this: no normal (ours: on the 20° ramp rim cells with fewer
+  # gave normals 4° off; a full 5×5 neighbourhood holds 25-40).
+  min_pca_points: 10
   # Below this curvature sigma the height is the local plane at the cell centre (ours; on the
   # built-in terrains planar patches give sigma < 0.005 and edges > 0.03).
   planar_curvature: 0.02

@@ -406,7 +406,26 @@ float TerrainMap::at(Layer l, int ix, int iy) const {
   return get(l, storage(ix, iy));
 }
 
-double TerrainMap::height(double x, double y) const { return value(Layer::kHeight, x, y); }
+float TerrainMap::interpolate(Layer l, double x, double y) const {
+  // Bilinear between the four cell centres around (x, y) where all four are known (smooth on
+  // slopes, as TerrainSpec's cost); the nearest cell otherwise (edges, the rim of the seen area).
+  const double fx = x / res_ - 0.5, fy = y / res_ - 0.5;
+  const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+  const float v00 = at(l, ix, iy), v10 = at(l, ix + 1, iy);
+  const float v01 = at(l, ix, iy + 1), v11 = at(l, ix + 1, iy + 1);
+  if (std::isfinite(v00) && std::isfinite(v10) && std::isfinite(v01) && std::isfinite(v11)) {
+    const double tx = fx - ix, ty = fy - iy;
+    return static_cast<float>((1 - ty) * ((1 - tx) * v00 + tx * v10) +
+                              ty * ((1 - tx) * v01 + tx * v11));
+  }
+  return value(l, x, y);
+}
+
+double TerrainMap::height(double x, double y) const {
+  // Known means the cell itself was seen; its value may blend in the neighbours.
+  if (!std::isfinite(value(Layer::kHeight, x, y))) return std::numeric_limits<double>::quiet_NaN();
+  return interpolate(Layer::kHeight, x, y);
+}
 
 Vec3 TerrainMap::normal(double x, double y) const {
   const int ix = index_of(x), iy = index_of(y);
@@ -416,11 +435,13 @@ Vec3 TerrainMap::normal(double x, double y) const {
 }
 
 double TerrainMap::cost(double x, double y) const {
-  const float c = value(Layer::kCost, x, y);
-  return std::isfinite(c) ? c : 1.0;
+  if (!std::isfinite(value(Layer::kCost, x, y))) return 1.0;
+  return interpolate(Layer::kCost, x, y);
 }
 
-bool TerrainMap::known(double x, double y) const { return std::isfinite(height(x, y)); }
+bool TerrainMap::known(double x, double y) const {
+  return std::isfinite(value(Layer::kHeight, x, y));
+}
 
 MapAccuracy height_accuracy(const TerrainMap& sensed, const terrain::TerrainModel& exact,
                             double tol) {

@@ -32,5 +32,324 @@ TEST(TerrainMap, HeightsWithinOneCentimetreOnBuiltinTerrains) {
   }
 }
 
+// Angle between two unit vectors [rad].
+double angle(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)); }
+
+TEST(TerrainMap, RampNormalsWithinThreeDegrees) {
+  const TerrainSpec t = TerrainSpec::load("ramp20");
+  Mapper mp(t);
+  mp.scan(kSweepScans);
+  // Ramp cells at least 6 cm from its edges (x 0.60..2.60, y ±0.80), so the 5×5×5 PCA window
+  // lies on the plane.
+  int n = 0, bad = 0;
+  double worst = 0;
+  const TerrainMap& m = mp.map;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      const Vec2 c = m.cell_center(ix, iy);
+      if (c.x() < 0.66 || c.x() > 2.54 || std::abs(c.y()) > 0.74) continue;
+      if (!std::isfinite(m.at(Layer::kNormalZ, ix, iy))) continue;
+      const double e = angle(m.normal(c.x(), c.y()), t.normal(c.x(), c.y()));
+      worst = std::max(worst, e);
+      ++n;
+      bad += e > 3 * kDeg;
+    }
+  std::printf("ramp20: %d ramp cells with a normal, worst error %.2f°, %d beyond 3°\n", n,
+              worst / kDeg, bad);
+  EXPECT_GT(n, 1000);
+  EXPECT_EQ(bad, 0);
+}
+
+// Whether every cell within `r` cells of (ix, iy) is known.
+bool neighbourhood_known(const TerrainMap& m, int ix, int iy, int r) {
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if (!std::isfinite(m.at(Layer::kHeight, ix + dx, iy + dy))) return false;
+  return true;
+}
+
+TEST(TerrainMap, FlatGroundCostsZero) {
+  const TerrainSpec t = TerrainSpec::load("flat");
+  Mapper mp(t);
+  mp.scan(kSweepScans);
+  const TerrainMap& m = mp.map;
+  int n = 0, nonzero = 0;
+  double worst = 0;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      // Cells whose whole height-deviation window was seen (the rim of the seen area borders
+      // the unknown).
+      if (!neighbourhood_known(m, ix, iy, 6)) continue;
+      const float c = m.at(Layer::kCost, ix, iy);
+      ++n;
+      nonzero += c != 0.0f;
+      worst = std::max(worst, static_cast<double>(c));
+    }
+  std::printf("flat: %d fully seen cells, %d with cost > 0 (worst %.3f)\n", n, nonzero, worst);
+  EXPECT_GT(n, 2000);
+  EXPECT_EQ(nonzero, 0);
+}
+
+// Gap terrains: every cell over the gap and within 4 cm of either edge costs the maximum.
+TEST(TerrainMap, GapsAndTheirEdgesCostTheMaximum) {
+  for (const char* name : {"gap15", "gap25", "gap25_down12", "gap25_up6", "gap35"}) {
+    const TerrainSpec t = TerrainSpec::load(name);
+    // The gap: between the start platform's far edge and the goal platform's near edge.
+    const auto& boxes = t.boxes();
+    const auto start = std::find_if(boxes.begin(), boxes.end(),
+                                    [](const auto& b) { return b.name == "start_platform"; });
+    const auto goal = std::find_if(boxes.begin(), boxes.end(),
+                                   [](const auto& b) { return b.name == "goal_platform"; });
+    ASSERT_TRUE(start != boxes.end() && goal != boxes.end()) << name;
+    const double x0 = start->center.x() + start->size.x() / 2;
+    const double x1 = goal->center.x() - goal->size.x() / 2;
+    const double half_w = std::min(start->size.y(), goal->size.y()) / 2;
+    Mapper mp(t);
+    mp.scan(kSweepScans);
+    const TerrainMap& m = mp.map;
+    int n = 0, seen = 0, low = 0;
+    double lowest = 1;
+    for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+      for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+        const Vec2 c = m.cell_center(ix, iy);
+        if (std::abs(c.y()) > half_w - 0.04) continue;
+        if (c.x() < x0 - 0.04 || c.x() > x1 + 0.04) continue;
+        ++n;
+        seen += m.known(c.x(), c.y());
+        const double cost = m.cost(c.x(), c.y());
+        lowest = std::min(lowest, cost);
+        low += cost < 1.0;
+      }
+    std::printf("%-13s gap x %.2f..%.2f: %d cells (%d seen), %d below max (lowest %.3f)\n", name,
+                x0, x1, n, seen, low, lowest);
+    EXPECT_GT(seen, n / 3) << name;
+    EXPECT_EQ(low, 0) << name;
+  }
+}
+
+TEST(TerrainMap, StairEdgesCostMoreThanTreads) {
+  const TerrainSpec t = TerrainSpec::load("stairs");
+  Mapper mp(t);
+  mp.scan(kSweepScans);
+  const TerrainMap& m = mp.map;
+  // Risers at x = 0.80 and 1.28 (the first two steps, in view from the start); treads between.
+  double edge_sum = 0, tread_sum = 0, tread_max = 0;
+  int edges = 0, treads = 0;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      const Vec2 c = m.cell_center(ix, iy);
+      if (std::abs(c.y()) > 0.4 || !m.known(c.x(), c.y())) continue;
+      const double cost = m.cost(c.x(), c.y());
+      const double d = std::min(std::abs(c.x() - 0.80), std::abs(c.x() - 1.28));
+      if (d < 0.04) {
+        edge_sum += cost;
+        ++edges;
+      } else if (c.x() > 0.80 && c.x() < 1.28 && d > 0.14) {
+        tread_sum += cost;
+        tread_max = std::max(tread_max, cost);
+        ++treads;
+      }
+    }
+  ASSERT_GT(edges, 50);
+  ASSERT_GT(treads, 200);
+  std::printf("stairs: edge cells %d mean cost %.3f; tread cells %d mean %.3f max %.3f\n", edges,
+              edge_sum / edges, treads, tread_sum / treads, tread_max);
+  EXPECT_GT(edge_sum / edges, 0.9);
+  EXPECT_LT(tread_max, 0.05);
+}
+
+TEST(TerrainMap, UnseenCellsStayUnknownAndNeverCostZero) {
+  const TerrainSpec t = TerrainSpec::load("flat");
+  Mapper mp(t);
+  mp.scan(kSweepScans);
+  const TerrainMap& m = mp.map;
+  int unknown = 0;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      const Vec2 c = m.cell_center(ix, iy);
+      if (m.known(c.x(), c.y())) continue;
+      ++unknown;
+      ASSERT_TRUE(std::isnan(m.height(c.x(), c.y())));
+      ASSERT_TRUE(std::isnan(m.at(Layer::kCost, ix, iy)));
+      ASSERT_EQ(m.cost(c.x(), c.y()), 1.0);
+    }
+  // Behind the robot (the sensor looks ahead) and outside the area.
+  EXPECT_FALSE(m.known(-1.0, 0.0));
+  EXPECT_EQ(m.cost(-1.0, 0.0), 1.0);
+  EXPECT_FALSE(m.known(50.0, 0.0));
+  EXPECT_EQ(m.cost(50.0, 0.0), 1.0);
+  EXPECT_GT(unknown, m.nx() * m.ny() / 2);
+}
+
+TEST(TerrainMap, RemovedBoxDisappears) {
+  const TerrainSpec t = TerrainSpec::parse(R"(
+name: box_on_floor
+description: a 15 cm box on flat ground
+source: test
+friction: 0.7
+start: {x: 0.0, y: 0.0, yaw_deg: 0.0}
+goal: {x: 2.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0, -0.05], size: [5.0, 3.0, 0.1]}
+  - {name: box, center: [1.1, 0.0, 0.075], size: [0.3, 0.3, 0.15]}
+)",
+                                           "test");
+  Mapper mp(t);
+  mp.scan(kSweepScans);
+  const double x = 1.1, y = 0.0;
+  ASSERT_NEAR(mp.map.height(x, y), 0.15, 0.01);
+  mp.scene.remove_geom("terrain_box");
+  int scans = 0;
+  while (scans < 3 * kSweepScans && !(std::abs(mp.map.height(x, y)) < 0.01)) {
+    mp.scan(1);
+    ++scans;
+  }
+  std::printf("box removed: gone from the map after %d scans (%.2f s)\n", scans,
+              scans * mp.sensor.period());
+  EXPECT_LE(scans, 2 * kSweepScans);
+  // The whole former top is floor again.
+  int still = 0;
+  for (double bx = 0.97; bx <= 1.23; bx += 0.02)
+    for (double by = -0.13; by <= 0.13; by += 0.02) still += mp.map.height(bx, by) > 0.05;
+  mp.scan(kSweepScans);
+  int after = 0;
+  for (double bx = 0.97; bx <= 1.23; bx += 0.02)
+    for (double by = -0.13; by <= 0.13; by += 0.02) after += mp.map.height(bx, by) > 0.05;
+  std::printf("cells of the former top still high: %d, one sweep later: %d\n", still, after);
+  EXPECT_EQ(after, 0);
+}
+
+// The incremental update gives the same layers as recomputing everything from the occupancy map.
+TEST(TerrainMap, IncrementalUpdateMatchesFullRecompute) {
+  // Every change reported (tolerance 0), so both must agree exactly; with the default 2 mm
+  // tolerance the incremental map lags the voxel means by at most that.
+  const TerrainSpec t = TerrainSpec::load("stairs");
+  OccupancyMapParams op;
+  op.change_tolerance = 0.0;
+  Mapper mp(t, {}, op);
+  mp.scan(kSweepScans + 3);
+  TerrainMap full(testing::terrain_params(t));
+  full.move_to(mp.base.position.x(), mp.base.position.y());
+  full.recompute_all(mp.occ);
+  const TerrainMap& m = mp.map;
+  int diff = 0;
+  for (int l = 0; l < kNumLayers; ++l)
+    for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+      for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+        const float a = m.at(static_cast<Layer>(l), ix, iy);
+        const float b = full.at(static_cast<Layer>(l), ix, iy);
+        if (!(a == b || (std::isnan(a) && std::isnan(b)))) ++diff;
+      }
+  EXPECT_EQ(diff, 0);
+  EXPECT_LT(m.last_pca_cells(), m.nx() * m.ny() / 4);  // the last update was local
+}
+
+// Scrolling: overlapping cells keep their values, entering cells are unknown until the next
+// update refills them from the occupancy map.
+TEST(TerrainMap, ScrollsLikeACircularBuffer) {
+  const TerrainSpec t = TerrainSpec::load("pallet");
+  OccupancyMapParams op;
+  op.change_tolerance = 0.0;  // exact agreement with a full recompute (see above)
+  Mapper mp(t, {}, op);
+  mp.scan(kSweepScans);
+  TerrainMap& m = mp.map;
+  const int ox = m.origin_ix(), oy = m.origin_iy();
+  std::vector<float> before(static_cast<size_t>(m.nx()) * m.ny());
+  for (int iy = 0; iy < m.ny(); ++iy)
+    for (int ix = 0; ix < m.nx(); ++ix)
+      before[static_cast<size_t>(iy) * m.nx() + ix] = m.at(Layer::kHeight, ox + ix, oy + iy);
+  const Eigen::Vector2i shift = m.move_to(mp.base.position.x() + 0.75, mp.base.position.y() - 0.2);
+  EXPECT_EQ(shift.x(), 37);
+  EXPECT_EQ(shift.y(), -10);
+  int kept = 0, entered_known = 0;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      const bool old = ix >= ox && ix < ox + m.nx() && iy >= oy && iy < oy + m.ny();
+      const float v = m.at(Layer::kHeight, ix, iy);
+      if (old) {
+        const float b = before[static_cast<size_t>(iy - oy) * m.nx() + (ix - ox)];
+        ASSERT_TRUE(v == b || (std::isnan(v) && std::isnan(b))) << ix << " " << iy;
+        kept += std::isfinite(v);
+      } else {
+        ASSERT_TRUE(std::isnan(v));
+      }
+    }
+  EXPECT_GT(kept, 1000);
+  // Move back: the cells that come back in are refilled from the occupancy map.
+  m.move_to(mp.base.position.x(), mp.base.position.y());
+  m.update(mp.occ);
+  TerrainMap full(testing::terrain_params(t));
+  full.move_to(mp.base.position.x(), mp.base.position.y());
+  full.recompute_all(mp.occ);
+  int diff = 0;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      const float a = m.at(Layer::kCost, ix, iy), b = full.at(Layer::kCost, ix, iy);
+      entered_known += std::isfinite(a);
+      diff += !(a == b || (std::isnan(a) && std::isnan(b)));
+    }
+  EXPECT_EQ(diff, 0);
+  EXPECT_GT(entered_known, 2000);
+}
+
+// The exact terrain's layers, from its exact heights: same features, same costs.
+TEST(TerrainMap, ExactLayersFromTheModel) {
+  {
+    const TerrainSpec t = TerrainSpec::load("ramp20");
+    TerrainMap m(testing::terrain_params(t));
+    m.move_to(1.5, 0.0);
+    m.fill_from_model(t);
+    EXPECT_NEAR(m.height(1.6, 0.1), t.height(1.6, 0.1), 1e-4);
+    EXPECT_LT(angle(m.normal(1.6, 0.1), t.normal(1.6, 0.1)), 0.1 * kDeg);
+    EXPECT_NEAR(m.value(Layer::kSlope, 1.6, 0.1), 20 * kDeg, 0.1 * kDeg);
+    EXPECT_EQ(m.cost(0.2, 0.0), 0.0);  // flat start
+    EXPECT_GT(m.cost(1.6, 0.1), 0.0);  // a 20° slope is not free
+    EXPECT_LT(m.cost(1.6, 0.1), 0.5);
+  }
+  {
+    const TerrainSpec t = TerrainSpec::load("gap25");
+    TerrainMap m(testing::terrain_params(t));
+    m.move_to(0.0, 0.0);
+    m.fill_from_model(t);
+    for (double x = 0.56; x <= 0.89; x += 0.01) EXPECT_EQ(m.cost(x, 0.0), 1.0) << x;
+    EXPECT_EQ(m.cost(0.0, 0.0), 0.0);
+    EXPECT_EQ(m.cost(1.45, 0.0), 0.0);
+  }
+}
+
+TEST(DepthSensor, RaysSweepAndMask) {
+  const TerrainSpec t = TerrainSpec::load("flat");
+  testing::Scene scene(t);
+  DepthSensorParams p;
+  p.noise_scale = 0.0;
+  DepthSensor s(p);
+  EXPECT_EQ(s.rays(), 160 * 120);
+  const Pose base = testing::start_pose(t);
+  PointCloud cloud;
+  const int n = s.scan(scene.m(), scene.d(), base, 0.0, cloud);
+  EXPECT_GT(n, s.rays() * 9 / 10);
+  for (const Vec3& q : cloud.points) {
+    ASSERT_NEAR(q.z(), 0.0, 1e-9);
+    ASSERT_LE((q - cloud.origin).norm(), p.max_range + 1e-9);
+  }
+  // The sweep moves the view: a quarter period later the pan is at its extreme.
+  const Pose a = s.sensor_pose(base, 0.0), b = s.sensor_pose(base, 0.25);
+  EXPECT_GT(a.orientation.angularDistance(b.orientation), 0.4);
+  // The estimated pose carries the points: 10 cm of estimate error shifts them by 10 cm.
+  Pose est = base;
+  est.position.x() += 0.1;
+  PointCloud shifted;
+  s.scan(scene.m(), scene.d(), base, est, 0.0, shifted);
+  ASSERT_EQ(shifted.points.size(), cloud.points.size());
+  EXPECT_NEAR((shifted.points[0] - cloud.points[0]).x(), 0.1, 1e-9);
+  // Geoms outside the mask (the robot's group 2) are not seen.
+  for (int g = 0; g < scene.m()->ngeom; ++g) scene.m()->geom_group[g] = 2;
+  EXPECT_EQ(s.scan(scene.m(), scene.d(), base, 0.0, cloud), 0);
+  // No reallocation once the cloud has held a scan.
+  const auto* data = shifted.points.data();
+  s.scan(scene.m(), scene.d(), base, est, 0.05, shifted);
+  EXPECT_EQ(shifted.points.data(), data);
+}
+
 }  // namespace
 }  // namespace quadstep::mapping

@@ -64,7 +64,7 @@ struct TerrainMapParams {
   double width = 2.5;              // [m] along y
   double behind = 1.5;             // [m] of the length behind the robot (the rest is ahead)
   int pca_radius = 2;              // [keys] ±2 in x, y, z (terrain-server: 5×5×5 neighbours)
-  int min_pca_points = 6;          // fewer neighbours: no normal (the cell's slope is unknown)
+  int min_pca_points = 10;         // fewer neighbours: no normal (the cell's slope is unknown)
   double planar_curvature = 0.02;  // below this σ the height comes from the local plane
 
   struct CostParams {
@@ -133,10 +133,13 @@ class TerrainMap final : public terrain::TerrainModel {
   float at(Layer l, int ix, int iy) const;
   float value(Layer l, double x, double y) const { return at(l, index_of(x), index_of(y)); }
 
-  // ---- TerrainModel (nearest cell) ----
+  // ---- TerrainModel ----
+  // Height and cost: bilinear between cell centres where the four around (x, y) are known,
+  // else the cell's value. Normal: the cell's. NaN height / cost 1 where the cell is unknown.
   double height(double x, double y) const override;
   Vec3 normal(double x, double y) const override;  // +z where unknown
   double cost(double x, double y) const override;  // 1 where unknown or outside
+  float interpolate(Layer l, double x, double y) const;
   bool known(double x, double y) const override;
 
   const TerrainMapParams& params() const { return p_; }
