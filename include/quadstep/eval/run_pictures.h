@@ -1,0 +1,68 @@
+#pragma once
+// Run pictures: the log of a run (log.csv from RunRecorder) turned into PNGs a person can read
+// at a glance — CoM tracking, joint torques against their limits, and the terrain seen from
+// above with the executed touch-downs and the CoM path (DESIGN.md "Outputs of a run").
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "quadstep/terrain/terrain_spec.h"
+
+namespace quadstep::eval {
+
+// log.csv parsed column by column (values as doubles, "nan" kept as NaN).
+class RunLog {
+ public:
+  // Throws InputError ("log.csv:line: ...") on an empty text, a row with the wrong number of
+  // fields or a value that is not a number. `label` names the source in messages.
+  static RunLog parse(const std::string& csv, const std::string& label = "log.csv");
+
+  bool has(const std::string& column) const { return index_.count(column) != 0; }
+  // Throws InputError naming the missing column.
+  const std::vector<double>& column(const std::string& name) const;
+  std::size_t rows() const { return rows_; }
+  const std::vector<std::string>& names() const { return names_; }
+
+ private:
+  std::string label_;
+  std::vector<std::string> names_;
+  std::map<std::string, std::size_t> index_;
+  std::vector<std::vector<double>> columns_;
+  std::size_t rows_ = 0;
+};
+
+// A foot touch-down seen in the log: the first logged row of a contact (contact_<leg> 0 -> 1,
+// or in contact on the first row), with the foot position logged on that row.
+struct TouchDown {
+  Foot foot;
+  double t;
+  Vec3 position;
+};
+// Empty if the log has no foot_<leg>_x/y/z columns.
+std::vector<TouchDown> touch_downs(const RunLog& log);
+
+struct RunPictureOptions {
+  double torque_limit = 150.0;  // [N m] drawn as ±limit on the torque plot
+  // top_view.png shows the exact height-deviation cost (the paper's Fig. 12 grey scale);
+  // also write top_view_height.png with the heights (viridis).
+  bool height_view = true;
+  // Map area around the run: the path's bounding box plus this margin, within the terrain.
+  double margin = 1.0;  // [m]
+};
+
+// Writes tracking.png, torques.png and top_view.png (and top_view_height.png) into `dir`
+// (created), each through a temporary name. Returns the files written. Throws InputError on a
+// malformed log (see RunLog::parse) or when the log lacks t / com_* columns; a log without
+// torque columns skips torques.png, one without foot columns draws no touch-downs.
+std::vector<std::filesystem::path> write_run_pictures(const std::filesystem::path& dir,
+                                                      const std::string& csv,
+                                                      const terrain::TerrainSpec& terrain,
+                                                      const RunPictureOptions& options);
+// The same with default options and the given torque limit.
+std::vector<std::filesystem::path> write_run_pictures(const std::filesystem::path& dir,
+                                                      const std::string& csv,
+                                                      const terrain::TerrainSpec& terrain,
+                                                      double torque_limit);
+
+}  // namespace quadstep::eval
