@@ -110,32 +110,60 @@ void add_terrains(CLI::App& app) {
 }
 
 void add_demo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "The main scenario: HyQ standing 5 s on every built-in "
-                                         "terrain, as a table");
+  auto* cmd = app.add_subcommand(
+      "demo", "The main scenarios: HyQ standing on every built-in terrain (a table), then the "
+              "whole-body controller crawling 3 m on flat ground");
   static CommonOptions common;
   static double duration = 5.0;
   static std::string out_dir = "out/demo";
-  cmd->add_option("--duration", duration, "Simulated seconds per terrain")->check(CLI::PositiveNumber);
-  cmd->add_option("--out", out_dir, "Output folder (one subfolder per terrain)")->capture_default_str();
+  cmd->add_option("--duration", duration, "Simulated seconds of standing per terrain")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--out", out_dir, "Output folder (one subfolder per run)")->capture_default_str();
   common.add_to(cmd);
   cmd->callback([] {
     const Config cfg = common.load();
-    std::printf("%-16s %-10s %-12s %-12s %-8s %s\n", "terrain", "controller", "base h min", "base h max",
-                "RTF", "fell");
     int fails = 0;
+    std::printf("1) Standing %.0f s on every built-in terrain (stand controller)\n\n", duration);
+    std::printf("%-16s %-12s %-12s %-8s %s\n", "terrain", "base h min", "base h max", "RTF",
+                "fell");
     for (const auto& name : terrain::TerrainSpec::builtin_names()) {
       eval::ScenarioOptions opt;
       opt.terrain = name;
       opt.duration = duration;
       const eval::ScenarioResult r = eval::run_scenario(opt, cfg);
-      eval::write_run_outputs(std::filesystem::path(out_dir) / name, r.metrics, r.csv);
-      std::printf("%-16s %-10s %-12.3f %-12.3f %-8.1f %s\n", name.c_str(), "stand",
-                  r.metrics.base_height_min, r.metrics.base_height_max, r.metrics.real_time_factor,
+      eval::write_run_outputs(std::filesystem::path(out_dir) / ("stand_" + name), r.metrics, r.csv);
+      std::printf("%-16s %-12.3f %-12.3f %-8.1f %s\n", name.c_str(), r.metrics.base_height_min,
+                  r.metrics.base_height_max, r.metrics.real_time_factor,
                   r.metrics.fell ? "FELL" : "no");
       std::fflush(stdout);
       fails += r.metrics.fell ? 1 : 0;
     }
-    std::printf("%s\n", fails == 0 ? "all terrains: standing, none fell" : "some runs fell");
+
+    std::printf("\n2) Crawling 3 m on flat ground (scripted crawl, whole-body controller at %.0f Hz)\n\n",
+                cfg.get_positive("sim.control_rate_hz"));
+    eval::ScenarioOptions crawl;
+    crawl.terrain = "flat";
+    crawl.controller = "wbc";
+    crawl.planner = "scripted";
+    crawl.duration = 60.0;
+    crawl.goal_x = 3.0;
+    const eval::ScenarioResult r = eval::run_scenario(crawl, cfg);
+    const auto dir = std::filesystem::path(out_dir) / "crawl_flat";
+    eval::write_run_outputs(dir, r.metrics, r.csv);
+    const auto& m = r.metrics;
+    std::printf("  fell %s, walked %.2f m in %.1f s, CoM error rms %.1f mm / max %.1f mm\n",
+                m.fell ? "YES" : "no", m.distance_x, m.sim_time, 1e3 * m.com_error_rms,
+                1e3 * m.com_error_max);
+    std::printf("  max stance slip %.1f mm, torque-limit violations %ld, friction-cone violations %ld, "
+                "QP failures %ld\n",
+                1e3 * m.max_slip, m.torque_limit_violations, m.friction_cone_violations,
+                m.controller_failures);
+    std::printf("  WBC tick median %.0f us, p99 %.0f us; real-time factor %.1f\n", m.tick_median_us,
+                m.tick_p99_us, m.real_time_factor);
+    std::printf("  outputs in %s/\n", dir.c_str());
+    fails += m.fell ? 1 : 0;
+    std::printf("\n%s\n", fails == 0 ? "demo: all runs succeeded" : "demo: some runs FAILED");
     g_exit_code = fails == 0 ? 0 : 3;
   });
 }
