@@ -125,7 +125,7 @@ int draw_color_bar(Image& img, const ColorScale& scale, int x0, int y0, int widt
   }
   img.rect(x0, y0, x0 + width - 1, y0 + height - 1, colors::kBlack);
   // Ticks and numbers on the right.
-  const std::vector<double> ticks = nice_ticks(scale.lo, scale.hi, std::max(2, height / 40));
+  const std::vector<double> ticks = nice_ticks(scale.lo, scale.hi, std::clamp(height / 60, 2, 11));
   const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1.0;
   const double span = scale.hi - scale.lo;
   int used = width;

@@ -53,7 +53,7 @@ GridImage::GridImage(const GridLayer& layer, const ColorScale& scale, const Opti
   for (double v : yt)
     ytick_w = std::max(ytick_w, Image::text_size(format_tick(v, ystep), fs).width);
   // The bar's numbers, measured the way draw_color_bar places them.
-  const std::vector<double> bt = nice_ticks(scale.lo, scale.hi, std::max(2, map_h / 40));
+  const std::vector<double> bt = nice_ticks(scale.lo, scale.hi, std::clamp(map_h / 60, 2, 11));
   const double bstep = bt.size() > 1 ? bt[1] - bt[0] : 1.0;
   int bar_text_w = Image::text_size(opt_.bar_label, fs).width - kBarWidth;
   for (double v : bt)

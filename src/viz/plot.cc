@@ -206,7 +206,7 @@ void Plot::draw(Image& img, int x0, int y0, int w, int h) const {
   const int glyph = static_cast<int>(std::ceil(7 * fs));
   const auto [xlo, xhi] = fit_x();
   const auto [ylo, yhi] = fit_y();
-  const std::vector<double> yt = nice_ticks(ylo, yhi, std::max(2, h / 60));
+  const std::vector<double> yt = nice_ticks(ylo, yhi, std::max(3, h / 40));
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   int ytick_w = 0;
   for (double v : yt)

@@ -1,0 +1,90 @@
+#pragma once
+// Renderer: offscreen MuJoCo pictures of a World (the robot on its terrain) through a hidden
+// GLFW window and MuJoCo's offscreen framebuffer, with a camera that follows the trunk. Where
+// there is no display or no OpenGL context (a headless CI machine without Xvfb), available() is
+// false and render() draws nothing: a run still succeeds and can say it skipped its frames.
+#include <mujoco/mujoco.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "quadstep/viz/image.h"
+
+struct GLFWwindow;
+
+namespace quadstep::sim {
+
+class Renderer {
+ public:
+  struct Options {
+    // Picture size; clamped to the model's offscreen buffer (<visual><global offwidth/offheight>).
+    int width = 1280, height = 720;
+    // Tracking camera around the tracked body: distance [m], azimuth [deg] (0 = looking along
+    // +x, from behind; 90 = looking along +y, from the right side), elevation [deg] (< 0 looks
+    // down).
+    double distance = 2.8;
+    double azimuth_deg = 50.0;
+    double elevation_deg = -22.0;
+    std::string track_body = "trunk";  // body 1 if there is none by that name
+  };
+
+  // Never throws for a missing display or GL context: check available().
+  explicit Renderer(const mjModel* model);
+  Renderer(const mjModel* model, const Options& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  bool available() const { return ready_; }
+  // Why not available ("no $DISPLAY", "glfwInit failed: ...", ...); empty when available.
+  const std::string& unavailable_reason() const { return reason_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  Options& options() { return opt_; }
+
+  // Renders the state in `data` (of the model given at construction) into `out` (resized),
+  // top row first. Returns false, leaving `out` alone, when not available.
+  bool render(const mjData* data, viz::Image& out);
+
+ private:
+  const mjModel* m_;
+  Options opt_;
+  bool ready_ = false;
+  std::string reason_;
+  int width_ = 0, height_ = 0;
+  int track_body_ = 1;
+  GLFWwindow* window_ = nullptr;
+  bool glfw_initialized_ = false;
+  bool context_made_ = false;
+  mjvScene scn_;
+  mjrContext con_;
+  mjvCamera cam_;
+  mjvOption vopt_;
+  std::vector<unsigned char> rgb_;
+  void init();
+};
+
+// Writes frame_0000.png, frame_0001.png, ... into a folder every `period` seconds of simulated
+// time: call maybe_write(data) after every physics step.
+class FrameWriter {
+ public:
+  // Creates `dir`. A non-positive period writes every call.
+  FrameWriter(Renderer& renderer, std::filesystem::path dir, double period);
+  // Renders and writes a frame if the simulated time reached the next frame time and the
+  // renderer is available. Returns whether a frame was written. Throws InputError if the PNG
+  // cannot be written.
+  bool maybe_write(const mjData* data);
+  int frames_written() const { return count_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  Renderer& renderer_;
+  std::filesystem::path dir_;
+  double period_;
+  double next_ = -1.0;  // first call writes
+  int count_ = 0;
+  viz::Image frame_;
+};
+
+}  // namespace quadstep::sim
