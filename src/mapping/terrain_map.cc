@@ -100,7 +100,10 @@ void TerrainMap::clear_cell(size_t s) {
 }
 
 Eigen::Vector2i TerrainMap::move_to(double x, double y) {
-  const int nox = index_of(x - p_.behind), noy = index_of(y - p_.width / 2);
+  return shift_to(index_of(x - p_.behind), index_of(y - p_.width / 2));
+}
+
+Eigen::Vector2i TerrainMap::shift_to(int nox, int noy) {
   auto reset_all = [&] {
     ox_ = nox;
     oy_ = noy;
@@ -419,6 +422,13 @@ float TerrainMap::interpolate(Layer l, double x, double y) const {
                               ty * ((1 - tx) * v01 + tx * v11));
   }
   return value(l, x, y);
+}
+
+void TerrainMap::export_layer(Layer l, std::vector<float>& out) const {
+  out.resize(static_cast<size_t>(nx_) * ny_);
+  for (int iy = 0; iy < ny_; ++iy)
+    for (int ix = 0; ix < nx_; ++ix)
+      out[static_cast<size_t>(iy) * nx_ + ix] = get(l, storage(ox_ + ix, oy_ + iy));
 }
 
 double TerrainMap::height(double x, double y) const {

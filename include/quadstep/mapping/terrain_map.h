@@ -115,6 +115,8 @@ class TerrainMap final : public terrain::TerrainModel {
   // Moves the area of interest to the robot at (x, y): `behind` metres behind, centred in y.
   // Whole cells only; the first call places the area. Returns the shift in cells.
   Eigen::Vector2i move_to(double x, double y);
+  // The same with the area's first cell given as a world cell index (e.g. to align two maps).
+  Eigen::Vector2i shift_to(int origin_ix, int origin_iy);
 
   // ---- updates ----
   // Incremental: consumes map.changed_columns() (and refills cells that scrolled in).
@@ -132,6 +134,10 @@ class TerrainMap final : public terrain::TerrainModel {
   // Value of a layer at world cell (ix, iy); NaN outside the area or unknown.
   float at(Layer l, int ix, int iy) const;
   float value(Layer l, double x, double y) const { return at(l, index_of(x), index_of(y)); }
+  // The layer unrolled from the circular buffer: out[iy * nx + ix] is world cell
+  // (origin_ix + ix, origin_iy + iy), centred at cell_center(origin_ix, origin_iy) + res (ix, iy)
+  // (viz::GridLayer's layout).
+  void export_layer(Layer l, std::vector<float>& out) const;
 
   // ---- TerrainModel ----
   // Height and cost: bilinear between cell centres where the four around (x, y) are known,
