@@ -1,0 +1,101 @@
+# Coupled motion and foothold planner (paper Sec. IV; planners/coupled/coupled_planner.h).
+# Sources: "paper" = the paper's section/equation; "authors" = their stfo/dwl code facts
+# (reference/hyq-and-authors-parameters.md §2.3); "ours" = chosen here, with the reason. The
+# paper publishes neither the bounds nor the soft-constraint weights (reference §2.3).
+
+preview:
+  # Cart-table (pendulum) height h = CoM above the CoP, also the trunk height above the support
+  # plane, m. Ours: HyQ's default stance puts the CoM ≈ 0.55–0.58 m above the feet (the authors'
+  # nominal stance z −0.55, the xpp example 0.58); same as config/crawl.yaml.
+  body_height: 0.58
+  # Phase-duration bounds, s. Ours (not published). Stance phases may have zero duration (paper
+  # Sec. IV-A2: "assigning a zero duration to different phases"). Swing phases include the load
+  # transfer below, so the foot is in the air 0.4–0.8 s (the paper's decoupled planner used
+  # 0.5–0.7 s swings, Sec. VI-A).
+  stance_duration: [0.0, 0.8]
+  swing_duration: [0.5, 0.9]
+  # CoP-shift bound |δp_x|, |δp_y| per phase, m (horizontal frame). Ours: about a third of the
+  # support polygon's size; larger shifts are rejected by the CoP constraint anyway.
+  cop_shift: [0.25, 0.25]
+  # Foothold region (footshift box around the stance frame), x × y, m: paper Sec. VI-A
+  # ("from 20 cm × 23.5 cm to 34 cm × 28 cm"), Fig. 7.
+  foothold_region: [0.34, 0.28]
+  # Last part of every swing phase with the four feet down, s. Ours: the WBC ramps a leg's
+  # normal force over wbc.contact_ramp.time (0.1 s) after touch-down and before lift-off; the
+  # schedule has no stance phase between LH and LF (or RH and RF), so the ramps need this.
+  load_transfer: 0.1
+  # Stability margin r of eq. (7) and the CoP constraint (13), m: paper Sec. VI-A/B (0.1 m).
+  stability_margin: 0.1
+  # Swing apex above the higher end point, m: authors' FootSplinePatternGenerator step_height.
+  step_height: 0.1
+  # Clearance of the foot sphere over the highest terrain point between lift-off and
+  # touch-down, m. Ours: 8 cm clears a 14 cm riser edge with the WBC's swing tracking error.
+  clearance: 0.08
+  # Terrain samples along the straight lift-off → touch-down segment for that clearance. Ours.
+  clearance_samples: 24
+
+cost:
+  # Weights of eq. (9): velocity command (10), terrain (12), CoM energy / MCoT (11): paper
+  # Sec. VI-A, 300 / 30 / 10, the same for every terrain.
+  velocity_weight: 300.0
+  terrain_weight: 30.0
+  cot_weight: 10.0
+  # Soft constraints, authors' form weight·‖violation‖₂ + offset (Constraint::computeSoft; its
+  # default weight is 10000). Offsets: paper Sec. VI-A "higher weights and a high offset cost".
+  cop_constraint:           # (13): CoP inside the support polygon shrunk by r
+    weight: 10000.0         # authors' default weight
+    offset: 1000.0          # ours: far above any feasible cost (≈ 10–60)
+  model_constraint:         # (14): pendulum vector x − p at each phase end
+    weight: 10000.0         # authors' default weight
+    offset: 1000.0          # ours
+    max_length: 0.65        # ‖x − p‖ ≤, m. Ours: h = 0.58 plus a horizontal offset ≤ 0.29 m
+    max_lean: 0.25          # atan(|x − p|_axis / h) ≤, rad. Ours: |ẍ| = ω²|x − p| ≤ 4.3 m/s²
+  terrain_constraint:       # terrain boundary (paper Sec. VI-A)
+    threshold: 0.8          # paper: "higher than 80 % of its maximum value" (T_max = 1)
+    weight: 1000.0          # ours, hand-tuned as the paper: below the CoP/model constraints
+    offset: 500.0           # ours
+  reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
+    weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
+    offset: 1000.0          # checked in tests/planners/coupled_planner_test.cc)
+    box: [0.22, 0.12]       # |foot − (CoM + stance frame)| per axis (horizontal frame), m
+
+solver:
+  # CMA-ES (optim::CmaEs, box bounds, linear scaling of each box to [0, 10] as the authors'
+  # linScalingStrategy). The authors ran λ = 1850, σ = 0.85, no iteration limit: 10–15 min per
+  # course (paper Sec. VI-A). Ours: a small λ and a generation cap, warm-started from the
+  # previous cycle, so one cycle takes a few ms (bench/coupled_bench.cc).
+  lambda: 24                # ours (Hansen's default for n = 26 is 13)
+  sigma_warm: 1.0           # ours: 10 % of each box around the previous solution
+  sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
+  max_generations: 120      # ours (warm run)
+  max_generations_retry: 400  # ours (retry, over its IPOP restarts)
+  retry_restarts: 2         # ours: IPOP restarts of the retry (the authors' max_restarts 10)
+  seed: 1
+
+horizon:
+  # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds
+  # are 9–13 cm/s.
+  speed: 0.1
+  # The command is (goal − CoM)/approach_time capped at `speed`, so the robot slows down at the
+  # goal, s. Ours (about one cycle).
+  approach_time: 2.0
+  # Stop when the predicted CoM is this close to the goal, m. Ours (task: 5–10 cm).
+  goal_tolerance: 0.05
+  # Final four-foot phase: the CoM to rest at the goal, s. Ours.
+  stop_duration: 1.5
+  # After an infeasible cycle: a four-foot phase to rest, then replan from rest, s. Ours.
+  hold_duration: 0.8
+  max_holds: 3              # ours: consecutive holds before the planner gives up
+  max_course_time: 150.0    # ours: planned seconds before it gives up
+  # Phases committed per optimization: paper Sec. IV-B1 / authors num_controls_ = 1.
+  commit_phases: 1
+
+# Height-deviation window half-width of the costmap the coupled planner reads on exact
+# terrain, m (terrain::HeightDeviationParams::window_half; <= 0 keeps the terrain's own).
+# Ours, and why: the terrain's default is the authors' IJRR square_size 0.12 (a 24 cm window);
+# with it every cell of the 22 cm stepping stones costs 1.0 (the window always reaches the
+# forbidden floor), so no touch-down there could stay below the 0.8 boundary. The paper's
+# Sec. VI-A says the height deviation was estimated in a "2 cm × 2 cm window"; 0.06 (12 cm,
+# about the foot diameter plus the tracking error) keeps a 4 cm edge band forbidden on every
+# stone, platform and step.
+costmap_window_half: 0.06

@@ -1,0 +1,156 @@
+#pragma once
+// The preview model of the coupled planner (Sec. IV-A): the 6-phase preview schedule (8), the
+// decision vector that parametrizes it, the footholds (stance frame of the default posture +
+// footshift, Fig. 7), the rollout of the cart-table phases (2)-(3), and the trajectory generation
+// that turns a rolled-out phase into plan::Phases: CoM (cart-table), trunk height from the
+// support plane, roll/pitch cubic splines limited by the angular acceleration that the stability
+// margin allows (4)-(7), and quintic swing trajectories with clearance over the terrain.
+//
+// Everything used by the cost (rollout) is fixed-size and allocates nothing.
+#include <array>
+
+#include "quadstep/core/config.h"
+#include "quadstep/core/types.h"
+#include "quadstep/plan/motion_plan.h"
+#include "quadstep/planners/preview/cart_table.h"
+#include "quadstep/terrain/terrain_model.h"
+
+namespace quadstep::robot {
+class RobotModel;
+}
+
+namespace quadstep::planners::preview {
+
+// ---- preview schedule (8) ----
+
+inline constexpr int kNumSlots = 6;
+// Stance, LH, LF, stance, RH, RF (Sec. IV-A2; the authors' PreviewOptimization constructor).
+// -1 = four-leg stance, otherwise the swinging foot.
+inline constexpr std::array<int, kNumSlots> kScheduleSwing = {-1, idx(Foot::LH), idx(Foot::LF),
+                                                              -1, idx(Foot::RH), idx(Foot::RF)};
+// Decision vector: [T, δp_x, δp_y] per slot, plus [δf_x, δf_y] per swing slot (horizontal frame),
+// 3·6 + 2·4 = 26 variables, as the authors (ref. §2.3 "Decision vector").
+inline constexpr int kNumVariables = 26;
+
+// Index layout of the decision vector, by schedule slot (not by execution order: the receding
+// horizon rotates the schedule, and the previous solution stays a warm start as is).
+struct Layout {
+  static constexpr std::array<int, kNumSlots> kOffset = {0, 3, 8, 13, 16, 21};
+  static int duration(int slot) { return kOffset[slot]; }
+  static int cop_shift(int slot) { return kOffset[slot] + 1; }
+  // Only for swing slots.
+  static int footshift(int slot) { return kOffset[slot] + 3; }
+  static bool is_swing(int slot) { return kScheduleSwing[slot] >= 0; }
+};
+
+// ---- parameters ----
+
+struct PreviewParams {
+  // Pendulum (cart-table) height h: CoM above the CoP, also the trunk height above the support
+  // plane, m.
+  double body_height = 0.58;
+  double gravity = kGravity;
+  double foot_radius = 0.02175;
+  // Stance frame: default-posture foot xy relative to the CoM, horizontal frame (Fig. 7).
+  FootArray<Vec2> stance{Vec2(0.33, 0.31), Vec2(0.33, -0.34), Vec2(-0.41, 0.31),
+                         Vec2(-0.41, -0.34)};
+  // Decision-vector bounds (per slot kind).
+  Vec2 stance_duration{0.0, 0.8};  // s; zero-duration stance phases allowed
+  Vec2 swing_duration{0.5, 0.9};   // s, including the load transfer below
+  Vec2 cop_shift{0.25, 0.25};      // |δp_x|, |δp_y| bound, m
+  Vec2 footshift{0.17, 0.14};      // |δf| half-extents of the foothold region (34 × 28 cm), m
+  // End of every swing phase kept with all four feet down, s (the WBC's contact ramp).
+  double load_transfer = 0.1;
+  // Stability margin r (7) and the angular accelerations it allows (x = roll, y = pitch), rad/s².
+  double stability_margin = 0.1;
+  Vec2 max_angular_acceleration{1.0, 1.0};
+  // Swing: apex above the higher end (authors' step_height) and clearance over the terrain
+  // between lift-off and touch-down, m; number of terrain samples along the path.
+  double step_height = 0.1;
+  double clearance = 0.08;
+  int clearance_samples = 16;
+
+  // Reads config/coupled.yaml ("coupled.preview.*") and the robot's kinematic data (stance
+  // frame, centroidal inertia, mass). Updates `model` at its default posture.
+  static PreviewParams from_config(const Config& cfg, robot::RobotModel& model);
+  // Lower/upper bound vectors of the 26 variables.
+  void bounds(VecX& lower, VecX& upper) const;
+  // Nominal decision vector (the authors' start point: short phases, zero shifts).
+  VecX nominal() const;
+};
+
+// Eq. (7) per axis: the angular acceleration about x (roll) and y (pitch) whose moment I·ω̇
+// shifts the CoP by r through (4): |Δp| = |τ| / (m g) = r  ⇒  ω̇_i = r m g / I_ii.
+Vec2 max_angular_acceleration(const Mat3& inertia, double mass, double margin, double gravity);
+
+// ---- state and rollout ----
+
+// Where a preview starts: the (predicted) state at the start of the next phase.
+struct PreviewStart {
+  double t = 0.0;
+  int slot = 0;  // schedule slot of the next phase
+  Vec3 com_pos = Vec3(0.0, 0.0, 0.58);
+  Vec3 com_vel = Vec3::Zero();
+  Vec3 com_acc = Vec3::Zero();
+  Vec2 cop = Vec2::Zero();
+  Vec3 rpy = Vec3::Zero();  // the yaw defines the horizontal frame
+  FootArray<Vec3> feet{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+};
+
+// One rolled-out phase (horizontal cart-table, xy).
+struct PhaseRollout {
+  int slot = 0;
+  int swing = -1;  // foot index, -1 for stance
+  double duration = 0.0;
+  Vec2 cop_shift = Vec2::Zero();  // world frame
+  State start, end;               // horizontal states (z unused)
+  FootArray<Vec2> feet_start{}, feet_end{};
+};
+using Rollout = std::array<PhaseRollout, kNumSlots>;
+
+// Rolls out the 6 phases of x from `start` (horizontal part only; z of the footholds is not
+// needed for the cost). No allocation.
+void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref<const VecX>& x,
+             Rollout& out);
+
+// Foothold xy of foot `f` for a CoM at `com_xy` and a footshift (horizontal frame).
+Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& footshift_h,
+                 double yaw);
+
+// ---- geometry (support polygon, support plane) ----
+
+// Signed margins of `q` inside the convex polygon of the feet with `stance[i]` (order LF, RF, RH,
+// LH around the body): writes one margin per edge (positive inside), returns the edge count
+// (3 or 4; 2 feet give 0). Orientation independent.
+int support_margins(const FootArray<Vec2>& feet, const FootArray<bool>& stance, const Vec2& q,
+                    std::array<double, 4>& margins);
+// Least-squares support plane z = a x + b y + c through the points; returns (a, b, c).
+Vec3 fit_plane(const FootArray<Vec3>& points);
+// Roll and pitch that align a base with heading `yaw` to the plane (a, b, c).
+Vec2 plane_roll_pitch(const Vec3& plane, double yaw);
+
+// ---- trajectory generation ----
+
+// Executes one rolled-out phase: appends its plan::Phases (a swing phase is the swing, then the
+// load transfer with four feet down) to `plan` and advances `state` to the phase end (CoM with
+// height from the support plane, attitude, footholds with z from the terrain + foot radius).
+// Zero-duration phases append nothing but still advance the slot.
+void append_phase(const PreviewParams& p, const terrain::TerrainModel& terrain,
+                  const PhaseRollout& ph, PreviewStart& state, plan::MotionPlan& plan);
+
+// A four-foot phase that brings the CoM to rest at `target_xy` (clamped into the support
+// polygon shrunk by the margin) over `duration`: used to hold after an infeasible plan and to
+// stop at the goal. Advances `state` (the slot is unchanged).
+void append_rest_phase(const PreviewParams& p, const Vec2& target_xy, double duration,
+                       PreviewStart& state, plan::MotionPlan& plan);
+
+// Swing apex height parameter that clears the terrain between `from` and `to` by
+// `p.clearance` (and at least the configured step height) for plan::SwingTrajectory.
+double swing_step_height(const PreviewParams& p, const terrain::TerrainModel& terrain,
+                         const Vec3& from, const Vec3& to);
+
+// Closest point to q inside the support polygon of the four feet shrunk by `margin` (q itself
+// if inside; the centroid if the shrunk polygon is empty).
+Vec2 clamp_into_support(const FootArray<Vec3>& feet, const Vec2& q, double margin);
+
+}  // namespace quadstep::planners::preview

@@ -1,0 +1,341 @@
+#include "quadstep/planners/preview/preview_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "quadstep/robot/robot_model.h"
+
+namespace quadstep::planners::preview {
+namespace {
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Feet in order around the body (LF, RF, RH, LH), so consecutive stance feet form the edges.
+constexpr std::array<int, 4> kRing = {idx(Foot::LF), idx(Foot::RF), idx(Foot::RH), idx(Foot::LH)};
+
+Vec2 rotate(const Vec2& v, double yaw) { return shift_to_world(v, yaw); }
+
+// Rest-to-rest cubic from a to b over T (trunk attitude, Sec. IV-A1b): peak acceleration 6Δ/T².
+plan::Quintic rest_cubic(double a, double b, double T) {
+  if (T <= 0.0) return plan::Quintic::constant(b, 0.0);
+  const double d = b - a;
+  return plan::Quintic::from_coefficients(
+      {a, 0.0, 0.0, 3.0 * d / (T * T), -2.0 * d / (T * T * T), 0.0}, T);
+}
+
+// Horizontal cart-table state with the virtual vertical of the model (CoM h above the CoP).
+State horizontal_state(const PreviewParams& p, const Vec3& com_pos, const Vec3& com_vel,
+                       const Vec3& com_acc, const Vec2& cop) {
+  State s;
+  s.com_pos << com_pos.x(), com_pos.y(), p.body_height;
+  s.com_vel << com_vel.x(), com_vel.y(), 0.0;
+  s.com_acc << com_acc.x(), com_acc.y(), 0.0;
+  s.cop << cop.x(), cop.y(), 0.0;
+  return s;
+}
+
+double ground_or(const terrain::TerrainModel& terrain, const Vec2& xy, double fallback) {
+  const double h = terrain.height(xy.x(), xy.y());
+  return std::isfinite(h) ? h : fallback;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- parameters
+
+Vec2 max_angular_acceleration(const Mat3& inertia, double mass, double margin, double gravity) {
+  // (4)-(5): Δp_y = τ_x/(m g), Δp_x = −τ_y/(m g), τ = I ω̇; (7) with |Δp| = r per axis.
+  const double moment = margin * mass * gravity;
+  return {moment / inertia(0, 0), moment / inertia(1, 1)};
+}
+
+PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& model) {
+  PreviewParams p;
+  const std::string s = "coupled.preview.";
+  p.body_height = cfg.get_positive(s + "body_height");
+  p.foot_radius = model.foot_radius();
+  auto pair = [&](const std::string& key) {
+    const auto v = cfg.get_list(s + key, 2);
+    return Vec2(v[0], v[1]);
+  };
+  p.stance_duration = pair("stance_duration");
+  p.swing_duration = pair("swing_duration");
+  p.cop_shift = pair("cop_shift");
+  p.footshift = pair("foothold_region") / 2.0;
+  p.load_transfer = cfg.get_positive(s + "load_transfer");
+  p.stability_margin = cfg.get_positive(s + "stability_margin");
+  p.step_height = cfg.get_positive(s + "step_height");
+  p.clearance = cfg.get_positive(s + "clearance");
+  p.clearance_samples = std::max(2, cfg.get<int>(s + "clearance_samples"));
+  if (!(p.stance_duration[0] >= 0 && p.stance_duration[1] > p.stance_duration[0] &&
+        p.swing_duration[0] > p.load_transfer && p.swing_duration[1] > p.swing_duration[0]))
+    throw_input_error(cfg.file_of(s + "swing_duration"), 0, s + "*_duration",
+                      "needs 0 <= stance min < max and load_transfer < swing min < max");
+  // Kinematic data of the robot at its default posture: the stance frame relative to the CoM
+  // (Fig. 7) and the centroidal inertia of eq. (5).
+  VecQ q = VecQ::Zero();
+  q[2] = model.default_base_height();
+  q[3] = 1.0;
+  q.tail<kNumJoints>() = model.default_posture();
+  model.update(q, VecV::Zero());
+  const Vec3 com_in_base = model.com_position() - model.base_position();
+  for (Foot f : kFeet) p.stance[idx(f)] = (model.default_foot_in_base(f) - com_in_base).head<2>();
+  p.max_angular_acceleration = preview::max_angular_acceleration(
+      model.centroidal_inertia(), model.total_mass(), p.stability_margin, p.gravity);
+  return p;
+}
+
+void PreviewParams::bounds(VecX& lower, VecX& upper) const {
+  lower.resize(kNumVariables);
+  upper.resize(kNumVariables);
+  for (int k = 0; k < kNumSlots; ++k) {
+    const Vec2& dur = Layout::is_swing(k) ? swing_duration : stance_duration;
+    lower[Layout::duration(k)] = dur[0];
+    upper[Layout::duration(k)] = dur[1];
+    lower.segment<2>(Layout::cop_shift(k)) = -cop_shift;
+    upper.segment<2>(Layout::cop_shift(k)) = cop_shift;
+    if (Layout::is_swing(k)) {
+      lower.segment<2>(Layout::footshift(k)) = -footshift;
+      upper.segment<2>(Layout::footshift(k)) = footshift;
+    }
+  }
+}
+
+VecX PreviewParams::nominal() const {
+  VecX x = VecX::Zero(kNumVariables);
+  for (int k = 0; k < kNumSlots; ++k)
+    x[Layout::duration(k)] =
+        Layout::is_swing(k) ? 0.5 * (swing_duration[0] + swing_duration[1]) : 0.1;
+  return x;
+}
+
+// ---------------------------------------------------------------- rollout
+
+Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& footshift_h,
+                 double yaw) {
+  // Authors: CoM at the end of the phase + stance posture + footshift (horizontal frame).
+  return com_xy + rotate(p.stance[idx(f)] + footshift_h, yaw);
+}
+
+void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref<const VecX>& x,
+             Rollout& out) {
+  const double yaw = start.rpy.z();
+  const Vec3 up = Vec3::UnitZ();
+  State s = horizontal_state(p, start.com_pos, start.com_vel, start.com_acc, start.cop);
+  FootArray<Vec2> feet;
+  for (int i = 0; i < kNumLegs; ++i) feet[i] = start.feet[i].head<2>();
+  for (int i = 0; i < kNumSlots; ++i) {
+    PhaseRollout& ph = out[i];
+    ph.slot = (start.slot + i) % kNumSlots;
+    ph.swing = kScheduleSwing[ph.slot];
+    ph.duration = std::max(0.0, x[Layout::duration(ph.slot)]);
+    ph.cop_shift = rotate(x.segment<2>(Layout::cop_shift(ph.slot)), yaw);
+    ph.start = s;
+    ph.feet_start = feet;
+    // Eqs. (2)-(3) in closed form; the vertical is the model's constant pendulum height.
+    propagate(s, ph.duration, ph.cop_shift, up, ph.end, p.gravity);
+    s = ph.end;
+    if (ph.swing >= 0)
+      feet[ph.swing] = foothold_xy(p, static_cast<Foot>(ph.swing), s.com_pos.head<2>(),
+                                   x.segment<2>(Layout::footshift(ph.slot)), yaw);
+    ph.feet_end = feet;
+  }
+}
+
+// ---------------------------------------------------------------- geometry
+
+int support_margins(const FootArray<Vec2>& feet, const FootArray<bool>& stance, const Vec2& q,
+                    std::array<double, 4>& margins) {
+  std::array<Vec2, 4> v;
+  int n = 0;
+  for (int k : kRing)
+    if (stance[k]) v[n++] = feet[k];
+  if (n < 3) return 0;
+  double area = 0.0;
+  for (int i = 0; i < n; ++i) area += cross2(v[i], v[(i + 1) % n]);
+  const double orient = area >= 0.0 ? 1.0 : -1.0;
+  for (int i = 0; i < n; ++i) {
+    const Vec2 e = v[(i + 1) % n] - v[i];
+    const double len = e.norm();
+    margins[i] =
+        len > 1e-9 ? orient * cross2(e, q - v[i]) / len : -std::numeric_limits<double>::infinity();
+  }
+  return n;
+}
+
+Vec3 fit_plane(const FootArray<Vec3>& points) {
+  // Normal equations of z = a x + b y + c (3×3, closed form, no allocation).
+  Mat3 A = Mat3::Zero();
+  Vec3 rhs = Vec3::Zero();
+  for (const Vec3& pt : points) {
+    const Vec3 r(pt.x(), pt.y(), 1.0);
+    A += r * r.transpose();
+    rhs += r * pt.z();
+  }
+  return A.ldlt().solve(rhs);
+}
+
+Vec2 plane_roll_pitch(const Vec3& plane, double yaw) {
+  // A slope rising ahead pitches the nose up (pitch < 0 for R = Rz·Ry·Rx); rising to the left
+  // rolls left-up (roll > 0).
+  const Vec2 g = plane.head<2>();
+  const Vec2 fwd(std::cos(yaw), std::sin(yaw)), left(-std::sin(yaw), std::cos(yaw));
+  const double pitch = -std::atan(g.dot(fwd));
+  const double roll = std::atan(g.dot(left) * std::cos(pitch));
+  return {roll, pitch};
+}
+
+Vec2 clamp_into_support(const FootArray<Vec3>& feet, const Vec2& q, double margin) {
+  FootArray<Vec2> xy;
+  for (int i = 0; i < kNumLegs; ++i) xy[i] = feet[i].head<2>();
+  const FootArray<bool> all{true, true, true, true};
+  const Vec2 centroid = 0.25 * (xy[0] + xy[1] + xy[2] + xy[3]);
+  std::array<double, 4> m;
+  auto inside = [&](const Vec2& c) {
+    const int n = support_margins(xy, all, c, m);
+    for (int i = 0; i < n; ++i)
+      if (m[i] < margin) return false;
+    return true;
+  };
+  if (inside(q)) return q;
+  if (!inside(centroid)) return centroid;
+  // Bisection on the segment centroid → q (the shrunk polygon is convex).
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (inside(centroid + mid * (q - centroid)) ? lo : hi) = mid;
+  }
+  return centroid + lo * (q - centroid);
+}
+
+// ---------------------------------------------------------------- trajectories
+
+double swing_step_height(const PreviewParams& p, const terrain::TerrainModel& terrain,
+                         const Vec3& from, const Vec3& to) {
+  // Highest terrain point between lift-off and touch-down (foot-sphere centres), plus the
+  // clearance; the SwingTrajectory apex is max(z_start, z_target) + h·cos(atan(|Δz|/‖Δxy‖)).
+  double highest = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= p.clearance_samples; ++i) {
+    const Vec3 q = from + (to - from) * (static_cast<double>(i) / p.clearance_samples);
+    const double h = terrain.height(q.x(), q.y());
+    if (std::isfinite(h)) highest = std::max(highest, h + p.foot_radius);
+  }
+  const double base = std::max(from.z(), to.z());
+  const double dxy = (to - from).head<2>().norm();
+  const double c = std::cos(std::atan2(std::abs(to.z() - from.z()), std::max(dxy, 1e-9)));
+  double h = p.step_height;
+  if (std::isfinite(highest)) h = std::max(h, (highest + p.clearance - base) / std::max(c, 0.1));
+  return h;
+}
+
+void append_phase(const PreviewParams& p, const terrain::TerrainModel& terrain,
+                  const PhaseRollout& ph, PreviewStart& state, plan::MotionPlan& plan) {
+  const double yaw = state.rpy.z();
+  const double T = ph.duration;
+  state.slot = (ph.slot + 1) % kNumSlots;
+  if (T <= 1e-9) {
+    if (ph.swing >= 0) {
+      // A zero-duration swing moves no foot (the foot is not stepped this cycle).
+    }
+    return;
+  }
+  const State s0 = horizontal_state(p, state.com_pos, state.com_vel, state.com_acc, state.cop);
+  const Vec3 up = Vec3::UnitZ();
+  const CartTablePhase model(s0, T, ph.cop_shift, up, p.gravity);
+
+  // Footholds: xy from the rollout, z from the terrain (+ the foot radius: sphere centres).
+  FootArray<Vec3> feet_end = state.feet;
+  if (ph.swing >= 0) {
+    const Vec2 xy = ph.feet_end[ph.swing];
+    feet_end[ph.swing] =
+        Vec3(xy.x(), xy.y(),
+             ground_or(terrain, xy, state.feet[ph.swing].z() - p.foot_radius) + p.foot_radius);
+  }
+  // Trunk height from the support plane through the feet (Sec. IV-A1b), attitude aligned with
+  // that plane, each change limited so its rest-to-rest cubic stays under ω̇_max (6Δ/T² ≤ ω̇).
+  const Vec3 plane = fit_plane(feet_end);
+  const State e = model.end();
+  const double z_end = plane.x() * e.com_pos.x() + plane.y() * e.com_pos.y() + plane.z() -
+                       p.foot_radius + p.body_height;
+  const double t_move = ph.swing >= 0 ? T - p.load_transfer : T;
+  const Vec2 rp_target = plane_roll_pitch(plane, yaw);
+  Vec3 rpy_end = state.rpy;
+  for (int a = 0; a < 2; ++a) {
+    const double limit = p.max_angular_acceleration[a] * t_move * t_move / 6.0;
+    rpy_end[a] = state.rpy[a] + std::clamp(rp_target[a] - state.rpy[a], -limit, limit);
+  }
+
+  // The CoM xy of a (sub)phase: the quintic with the exact cart-table state at both ends.
+  auto com_segment = [&](double ta, double tb, double za, double zb) {
+    const State a = model.at(ta), b = model.at(tb);
+    const double d = tb - ta;
+    std::array<plan::Quintic, 3> axes;
+    for (int k = 0; k < 2; ++k)
+      axes[k] = plan::Quintic(a.com_pos[k], a.com_vel[k], a.com_acc[k], b.com_pos[k], b.com_vel[k],
+                              b.com_acc[k], d);
+    axes[2] = plan::Quintic(za, 0.0, 0.0, zb, 0.0, 0.0, d);
+    return plan::Quintic3::from_axes(axes[0], axes[1], axes[2]);
+  };
+  auto rpy_segment = [&](double d, const Vec3& a, const Vec3& b) {
+    return plan::Quintic3::from_axes(rest_cubic(a.x(), b.x(), d), rest_cubic(a.y(), b.y(), d),
+                                     plan::Quintic::constant(yaw, d));
+  };
+
+  plan::Phase main;
+  main.t_start = state.t;
+  main.duration = t_move;
+  main.com = com_segment(0.0, t_move, state.com_pos.z(), z_end);
+  main.rpy = rpy_segment(t_move, state.rpy, rpy_end);
+  main.foot_start = state.feet;
+  main.foot_end = feet_end;
+  if (ph.swing >= 0) {
+    main.stance[ph.swing] = false;
+    const Vec3& from = state.feet[ph.swing];
+    const Vec3& to = feet_end[ph.swing];
+    main.swing[ph.swing] =
+        plan::SwingTrajectory(from, to, t_move, swing_step_height(p, terrain, from, to));
+  }
+  plan.append(std::move(main));
+  if (ph.swing >= 0) {
+    // Load transfer: four feet down, CoM on its cart-table path, height and attitude held.
+    plan::Phase lt;
+    lt.duration = T - t_move;
+    lt.com = com_segment(t_move, T, z_end, z_end);
+    lt.rpy = plan::Quintic3::constant(rpy_end, lt.duration);
+    lt.foot_start = lt.foot_end = feet_end;
+    plan.append(std::move(lt));
+  }
+
+  state.t += T;
+  state.com_pos << e.com_pos.x(), e.com_pos.y(), z_end;
+  state.com_vel << e.com_vel.x(), e.com_vel.y(), 0.0;
+  state.com_acc << e.com_acc.x(), e.com_acc.y(), 0.0;
+  state.cop = e.cop.head<2>();
+  state.rpy = rpy_end;
+  state.feet = feet_end;
+}
+
+void append_rest_phase(const PreviewParams& p, const Vec2& target_xy, double duration,
+                       PreviewStart& state, plan::MotionPlan& plan) {
+  const Vec2 xy = clamp_into_support(state.feet, target_xy, p.stability_margin);
+  const Vec3 plane = fit_plane(state.feet);
+  const double z =
+      plane.x() * xy.x() + plane.y() * xy.y() + plane.z() - p.foot_radius + p.body_height;
+  const Vec3 end(xy.x(), xy.y(), z);
+  plan::Phase ph;
+  ph.t_start = state.t;
+  ph.duration = duration;
+  ph.com = plan::Quintic3(state.com_pos, state.com_vel, state.com_acc, end, Vec3::Zero(),
+                          Vec3::Zero(), duration);
+  ph.rpy = plan::Quintic3::constant(state.rpy, duration);
+  ph.foot_start = ph.foot_end = state.feet;
+  plan.append(std::move(ph));
+  state.t += duration;
+  state.com_pos = end;
+  state.com_vel.setZero();
+  state.com_acc.setZero();
+  state.cop = xy;
+}
+
+}  // namespace quadstep::planners::preview

@@ -1,0 +1,208 @@
+// The preview model of the coupled planner (Sec. IV-A): schedule and decision-vector layout (8),
+// footholds in the stance frame, the rollout against the closed-form cart-table (2)-(3), the
+// attitude limit (4)-(7) from HyQ's inertia, the support polygon and the swing clearance.
+#include "quadstep/planners/preview/preview_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "quadstep/core/paths.h"
+#include "quadstep/robot/robot_model.h"
+#include "quadstep/terrain/terrain_spec.h"
+
+namespace quadstep::planners::preview {
+namespace {
+
+robot::RobotModel& hyq() {
+  static robot::RobotModel model(data_path("models/hyq/hyq.xml").string());
+  return model;
+}
+
+PreviewParams params() { return PreviewParams::from_config(Config::load_default(), hyq()); }
+
+PreviewStart standing(const PreviewParams& p, const terrain::TerrainModel& t) {
+  PreviewStart s;
+  s.com_pos = Vec3(0.0, 0.0, p.body_height);
+  s.cop = Vec2::Zero();
+  for (Foot f : kFeet) {
+    const Vec2 xy = p.stance[idx(f)];
+    s.feet[idx(f)] = Vec3(xy.x(), xy.y(), t.height(xy.x(), xy.y()) + p.foot_radius);
+  }
+  return s;
+}
+
+TEST(PreviewSchedule, SixPhasesTwentySixVariables) {
+  // Stance, LH, LF, stance, RH, RF (Sec. IV-A2); 3 per phase + 2 per swing = 26.
+  EXPECT_EQ(kScheduleSwing[0], -1);
+  EXPECT_EQ(kScheduleSwing[1], idx(Foot::LH));
+  EXPECT_EQ(kScheduleSwing[2], idx(Foot::LF));
+  EXPECT_EQ(kScheduleSwing[3], -1);
+  EXPECT_EQ(kScheduleSwing[4], idx(Foot::RH));
+  EXPECT_EQ(kScheduleSwing[5], idx(Foot::RF));
+  int n = 0;
+  for (int k = 0; k < kNumSlots; ++k) {
+    EXPECT_EQ(Layout::duration(k), n);
+    n += Layout::is_swing(k) ? 5 : 3;
+  }
+  EXPECT_EQ(n, kNumVariables);
+  const PreviewParams p = params();
+  VecX lo, hi;
+  p.bounds(lo, hi);
+  // Foothold region 34 × 28 cm (paper Sec. VI-A); zero-duration stance phases allowed.
+  EXPECT_NEAR(hi[Layout::footshift(1)] - lo[Layout::footshift(1)], 0.34, 1e-12);
+  EXPECT_NEAR(hi[Layout::footshift(1) + 1] - lo[Layout::footshift(1) + 1], 0.28, 1e-12);
+  EXPECT_EQ(lo[Layout::duration(0)], 0.0);
+  EXPECT_EQ(lo[Layout::duration(3)], 0.0);
+}
+
+TEST(PreviewModel, MaxAngularAccelerationFromHyQInertia) {
+  // (4)-(7): ω̇_i = r m g / I_ii. The paper reports 0.11 rad/s² (Sec. VI-B) without the
+  // formula's numbers; HyQ's centroidal inertia gives these.
+  const PreviewParams p = params();
+  const Mat3& I = hyq().centroidal_inertia();
+  EXPECT_NEAR(p.max_angular_acceleration.x(), 0.1 * hyq().total_mass() * 9.81 / I(0, 0), 1e-9);
+  EXPECT_GT(p.max_angular_acceleration.x(), p.max_angular_acceleration.y());
+  RecordProperty("omega_dot_max_roll", std::to_string(p.max_angular_acceleration.x()));
+  RecordProperty("omega_dot_max_pitch", std::to_string(p.max_angular_acceleration.y()));
+  std::printf("ω̇_max (roll, pitch) = (%.3f, %.3f) rad/s², I_xx %.3f I_yy %.3f, m %.2f\n",
+              p.max_angular_acceleration.x(), p.max_angular_acceleration.y(), I(0, 0), I(1, 1),
+              hyq().total_mass());
+}
+
+TEST(PreviewModel, StanceFrameIsTheDefaultPosture) {
+  const PreviewParams p = params();
+  for (Foot f : kFeet) {
+    EXPECT_NEAR(std::abs(p.stance[idx(f)].x()), 0.37, 0.05);
+    EXPECT_NEAR(std::abs(p.stance[idx(f)].y()), 0.32, 0.03);
+  }
+}
+
+TEST(PreviewModel, RolloutMatchesCartTableAndPlacesFootholds) {
+  const PreviewParams p = params();
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  const PreviewStart s = standing(p, flat);
+  VecX x = p.nominal();
+  x[Layout::cop_shift(0)] = 0.05;
+  x[Layout::footshift(1)] = 0.1;
+  x[Layout::footshift(1) + 1] = -0.05;
+  Rollout ro;
+  rollout(p, s, x, ro);
+  // Phase 0 (stance) is the closed-form cart-table phase.
+  State ref;
+  State s0;
+  s0.com_pos = Vec3(0, 0, p.body_height);
+  propagate(s0, x[0], Vec2(0.05, 0.0), Vec3::UnitZ(), ref);
+  EXPECT_NEAR((ro[0].end.com_pos.head<2>() - ref.com_pos.head<2>()).norm(), 0.0, 1e-12);
+  // Continuity from phase to phase.
+  for (int i = 1; i < kNumSlots; ++i)
+    EXPECT_NEAR((ro[i].start.com_pos - ro[i - 1].end.com_pos).norm(), 0.0, 1e-12);
+  // LH lands at the CoM at the end of phase 1 + stance frame + footshift.
+  const Vec2 expect = ro[1].end.com_pos.head<2>() + p.stance[idx(Foot::LH)] + Vec2(0.1, -0.05);
+  EXPECT_NEAR((ro[1].feet_end[idx(Foot::LH)] - expect).norm(), 0.0, 1e-12);
+  // A rotated schedule starts at its slot.
+  PreviewStart s2 = s;
+  s2.slot = 4;
+  rollout(p, s2, x, ro);
+  EXPECT_EQ(ro[0].swing, idx(Foot::RH));
+  EXPECT_EQ(ro[2].swing, -1);
+}
+
+TEST(PreviewModel, ZeroDurationPhasesChangeNothing) {
+  const PreviewParams p = params();
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  PreviewStart s = standing(p, flat);
+  s.com_vel = Vec3(0.1, 0, 0);
+  VecX x = p.nominal();
+  x[Layout::duration(0)] = 0.0;
+  x[Layout::cop_shift(0)] = 0.2;
+  Rollout ro;
+  rollout(p, s, x, ro);
+  EXPECT_NEAR((ro[0].end.com_pos - ro[0].start.com_pos).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((ro[0].end.cop - ro[0].start.cop).norm(), 0.0, 1e-15);
+}
+
+TEST(PreviewModel, SupportMarginsOfTriangleAndQuad) {
+  FootArray<Vec2> feet{Vec2(0.4, 0.3), Vec2(0.4, -0.3), Vec2(-0.4, 0.3), Vec2(-0.4, -0.3)};
+  std::array<double, 4> m;
+  const FootArray<bool> all{true, true, true, true};
+  ASSERT_EQ(support_margins(feet, all, Vec2::Zero(), m), 4);
+  for (int i = 0; i < 4; ++i) EXPECT_GT(m[i], 0.29);
+  // Without LH: the triangle LF, RF, RH; the centre lies on the diagonal LF-RH.
+  const FootArray<bool> no_lh{true, true, false, true};
+  ASSERT_EQ(support_margins(feet, no_lh, Vec2::Zero(), m), 3);
+  EXPECT_NEAR(*std::min_element(m.begin(), m.begin() + 3), 0.0, 1e-12);
+  ASSERT_EQ(support_margins(feet, no_lh, Vec2(0.1, -0.1), m), 3);
+  EXPECT_GT(*std::min_element(m.begin(), m.begin() + 3), 0.0);
+  ASSERT_EQ(support_margins(feet, no_lh, Vec2(-0.3, 0.2), m), 3);
+  EXPECT_LT(*std::min_element(m.begin(), m.begin() + 3), 0.0);
+}
+
+TEST(PreviewModel, SupportPlaneAttitude) {
+  // Front feet 14 cm higher: the nose pitches up (pitch < 0), no roll.
+  FootArray<Vec3> feet{Vec3(0.37, 0.33, 0.14), Vec3(0.37, -0.33, 0.14), Vec3(-0.37, 0.33, 0.0),
+                       Vec3(-0.37, -0.33, 0.0)};
+  const Vec3 plane = fit_plane(feet);
+  EXPECT_NEAR(plane.x(), 0.14 / 0.74, 1e-9);
+  const Vec2 rp = plane_roll_pitch(plane, 0.0);
+  EXPECT_NEAR(rp.x(), 0.0, 1e-9);
+  EXPECT_NEAR(rp.y(), -std::atan(0.14 / 0.74), 1e-9);
+}
+
+TEST(PreviewModel, AppendPhaseBuildsSwingWithClearanceAndLimitedAttitude) {
+  const PreviewParams p = params();
+  const terrain::TerrainSpec stairs = terrain::TerrainSpec::load("stairs");
+  PreviewStart s = standing(p, stairs);
+  // Move the start so the LF swing crosses the first riser (x = 0.80).
+  for (auto& f : s.feet) f.x() += 0.38;
+  s.com_pos.x() += 0.38;
+  s.cop.x() += 0.38;
+  s.slot = 2;  // LF
+  VecX x = p.nominal();
+  x[Layout::footshift(2)] = 0.15;
+  Rollout ro;
+  rollout(p, s, x, ro);
+  plan::MotionPlan plan;
+  PreviewStart st = s;
+  append_phase(p, stairs, ro[0], st, plan);
+  ASSERT_EQ(plan.num_phases(), 2);  // swing + load transfer
+  const plan::Phase& sw = plan.phase(0);
+  EXPECT_FALSE(sw.stance[idx(Foot::LF)]);
+  EXPECT_NEAR(plan.phase(1).duration, p.load_transfer, 1e-12);
+  const Vec3 target = st.feet[idx(Foot::LF)];
+  EXPECT_NEAR(target.z(), 0.14 + p.foot_radius, 1e-9);
+  // Clearance: the swing passes over the riser edge with the configured clearance.
+  const plan::SwingTrajectory& traj = sw.swing[idx(Foot::LF)];
+  EXPECT_GE(traj.apex_height(), 0.14 + p.foot_radius + p.clearance - 1e-9);
+  double min_gap = 1e9;
+  for (int i = 0; i <= 200; ++i) {
+    const Vec3 q = traj.pos(sw.duration * i / 200.0);
+    min_gap = std::min(min_gap, q.z() - p.foot_radius - stairs.height(q.x(), q.y()));
+  }
+  EXPECT_GT(min_gap, -1e-9);
+  // Attitude: a rest-to-rest cubic whose peak acceleration 6Δ/T² stays under ω̇_max.
+  const double dpitch = st.rpy.y() - s.rpy.y();
+  EXPECT_LT(dpitch, 0.0);  // front foot up: nose up
+  EXPECT_LE(6.0 * std::abs(dpitch) / (sw.duration * sw.duration),
+            p.max_angular_acceleration.y() + 1e-9);
+  // Trunk height from the support plane: raised by the plane's rise under the CoM.
+  EXPECT_GT(st.com_pos.z(), s.com_pos.z());
+}
+
+TEST(PreviewModel, RestPhaseEndsInsideTheSupport) {
+  const PreviewParams p = params();
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  PreviewStart s = standing(p, flat);
+  s.com_vel = Vec3(0.1, 0.0, 0.0);
+  plan::MotionPlan plan;
+  append_rest_phase(p, Vec2(2.0, 0.0), 1.0, s, plan);  // far outside: clamped
+  std::array<double, 4> m;
+  FootArray<Vec2> xy;
+  for (int i = 0; i < 4; ++i) xy[i] = s.feet[i].head<2>();
+  const int n = support_margins(xy, {true, true, true, true}, s.com_pos.head<2>(), m);
+  for (int i = 0; i < n; ++i) EXPECT_GE(m[i], p.stability_margin - 1e-6);
+  EXPECT_EQ(s.com_vel.norm(), 0.0);
+}
+
+}  // namespace
+}  // namespace quadstep::planners::preview
