@@ -11,7 +11,9 @@
 #include <filesystem>
 #include <string>
 
+#include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
+#include "quadstep/eval/scenario.h"
 #include "quadstep/terrain/terrain_spec.h"
 #include "quadstep/viz/png.h"
 
@@ -145,6 +147,31 @@ TEST(RunPictures, MalformedLogsAreInputErrors) {
   // Columns the pictures need are checked before anything is written.
   EXPECT_THROW(write_run_pictures(dir, "t,com_x\n0,1\n", terrain, 150.0), InputError);
   EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+// A real (short) closed-loop log: RunRecorder's columns, foot positions included, feed the
+// pictures. With QUADSTEP_VIZ_DEMO_DIR set it crawls with the WBC for a few seconds instead and
+// keeps the pictures there, for a person to look at.
+TEST(RunPictures, FromARecordedRun) {
+  const char* keep = std::getenv("QUADSTEP_VIZ_DEMO_DIR");
+  const bool demo = keep != nullptr && *keep != '\0';
+  const Config cfg = Config::load_default();
+  ScenarioOptions o;
+  o.terrain = "flat";
+  o.controller = demo ? "wbc" : "stand";
+  o.planner = demo ? "scripted" : "none";
+  o.duration = demo ? 6.0 : 0.3;
+  Scenario scenario(o, cfg);
+  const ScenarioResult r = scenario.run();
+  const RunLog log = RunLog::parse(r.csv);
+  EXPECT_GT(log.rows(), 10u);
+  EXPECT_TRUE(log.has("foot_rh_z"));
+  // Standing feet are on the ground at about their start positions.
+  EXPECT_NEAR(log.column("foot_lf_x").front(), terrain::TerrainSpec::kStanceHalfLength, 0.1);
+  EXPECT_FALSE(touch_downs(log).empty());
+  const auto dir = demo ? std::filesystem::path(keep) / "run" : temp_dir("run");
+  EXPECT_EQ(write_run_pictures(dir, r.csv, scenario.terrain(), 150.0).size(), 4u);
+  if (!demo) std::filesystem::remove_all(dir);
 }
 
 }  // namespace
