@@ -294,6 +294,8 @@ bool WholeBodyController::build_and_solve(const RobotState& state, const plan::R
     hi_[row + j] = amax;
   }
 
+  n_vars_ = n;
+  n_ineq_ = n_ineq;
   last_status_ = qp_.solve(H, g, A, b_.head(kNumEq), C, lo_.head(n_ineq), hi_.head(n_ineq));
   if (last_status_ != optim::QpStatus::kOptimal) return false;
   const auto u = qp_.x();

@@ -82,8 +82,9 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   }
   HoldReference hold;
   sim::PlanReference from_plan(plan_);
-  sim::ReferenceSource& source =
+  sim::ReferenceSource& chosen =
       have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan) : hold;
+  sim::ReferenceSource& source = wrap_ ? wrap_(chosen) : chosen;
 
   sim::RunOptions run;
   run.duration = opt_.duration;

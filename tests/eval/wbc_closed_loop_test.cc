@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "quadstep/control/whole_body_controller.h"
 #include "quadstep/eval/scenario.h"
@@ -69,6 +70,44 @@ TEST(WbcClosedLoop, RejectsLateralPushWithoutStepping) {
   EXPECT_LT(err, 0.01);
   RecordProperty("push_max_com_deviation_m", std::to_string(r.metrics.com_error_max));
   RecordProperty("push_com_error_after_1s_m", std::to_string(err));
+}
+
+// QP failures in closed loop: every 5th controller update gets a NaN reference. Each one is
+// caught, counted and answered with the fallback torques; the robot keeps standing where it was.
+class NanEveryFifth final : public plan::ReferenceSource {
+ public:
+  explicit NanEveryFifth(plan::ReferenceSource& inner) : inner_(inner) {}
+  void reference(const RobotState& s, plan::Reference& ref) override {
+    inner_.reference(s, ref);
+    if (++calls_ % 5 == 0) {
+      ref.com_pos.x() = std::nan("");
+      ++injected_;
+    }
+  }
+  bool finished(double t) const override { return inner_.finished(t); }
+  long injected() const { return injected_; }
+
+ private:
+  plan::ReferenceSource& inner_;
+  long calls_ = 0, injected_ = 0;
+};
+
+TEST(WbcClosedLoop, SurvivesRepeatedQpFailures) {
+  const Config cfg = Config::load_default();
+  Scenario sc(wbc_options("flat", 2.0), cfg);
+  const Vec3 com0 = sc.crawl_start().com;
+  std::unique_ptr<NanEveryFifth> faulty;
+  sc.set_source_wrapper([&](plan::ReferenceSource& inner) -> plan::ReferenceSource& {
+    faulty = std::make_unique<NanEveryFifth>(inner);
+    return *faulty;
+  });
+  const eval::ScenarioResult r = sc.run();
+  ASSERT_FALSE(r.metrics.fell) << r.metrics.stop_reason;
+  ASSERT_TRUE(faulty);
+  EXPECT_GT(faulty->injected(), 50);
+  EXPECT_EQ(r.metrics.controller_failures, faulty->injected());
+  EXPECT_LT((sc.world().com_position() - com0).norm(), 0.01);
+  EXPECT_EQ(r.metrics.torque_limit_violations, 0);
 }
 
 // (b) A 5 cm, 0.5 Hz lateral CoM sinusoid tracked with < 1 cm RMS error.

@@ -85,6 +85,14 @@ class WholeBodyController final : public Controller {
   optim::QpStatus last_status() const { return last_status_; }
   const VecJ& desired_joint_positions() const { return q_des_; }
   const WbcParams& params() const { return params_; }
+  // The QP of the last update, as handed to the solver (benchmarks compare solvers on it).
+  auto qp_hessian() const { return H_.topLeftCorner(n_vars_, n_vars_); }
+  auto qp_gradient() const { return g_.head(n_vars_); }
+  auto qp_eq_matrix() const { return A_.topLeftCorner(A_.rows(), n_vars_); }
+  auto qp_eq_vector() const { return b_.head(b_.size()); }
+  auto qp_ineq_matrix() const { return C_.topLeftCorner(n_ineq_, n_vars_); }
+  auto qp_ineq_lower() const { return lo_.head(n_ineq_); }
+  auto qp_ineq_upper() const { return hi_.head(n_ineq_); }
   WbcParams& mutable_params() { return params_; }
 
  private:
@@ -101,6 +109,7 @@ class WholeBodyController final : public Controller {
   // QP workspace, sized for 4 stance feet (n = 30, 18 equalities, 44 inequalities).
   MatX H_, A_, C_;
   VecX g_, b_, lo_, hi_;
+  int n_vars_ = 0, n_ineq_ = 0;
 
   // Outputs.
   VecJ tau_ff_ = VecJ::Zero();

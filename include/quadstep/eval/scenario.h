@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "quadstep/control/controller.h"
+#include "quadstep/plan/reference_source.h"
 #include "quadstep/core/config.h"
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/planners/scripted_crawl.h"
@@ -44,6 +45,10 @@ class Scenario {
   planners::CrawlStart crawl_start();
   // Replaces the planner's reference by a fixed plan (tests: sinusoids, pushes while standing).
   void set_plan(plan::MotionPlan plan);
+  // Wraps the reference source the run will use (tests: fault injection). `wrap` receives the
+  // source chosen by the options and returns the one to run with; it must outlive run().
+  using SourceWrapper = std::function<plan::ReferenceSource&(plan::ReferenceSource&)>;
+  void set_source_wrapper(SourceWrapper wrap) { wrap_ = std::move(wrap); }
   // Runs to the end of the plan (+ settle time) or the duration. `observer` (optional) sees
   // every step after the recorder (tests and debugging).
   ScenarioResult run(const std::function<void(const sim::StepSample&)>& observer = {});
@@ -63,6 +68,7 @@ class Scenario {
   std::unique_ptr<control::Controller> controller_;
   plan::MotionPlan plan_;
   bool have_plan_ = false;
+  SourceWrapper wrap_;
   double control_rate_hz_ = 250.0;
 };
 
