@@ -49,8 +49,19 @@ TEST(Renderer, RendersTheRobotOnFlatGround) {
   EXPECT_GT(centre, 201 * 121 / 4) << "the centre looks like the sky";
   // The bottom rows are ground, not sky: the image is the right way up and the floor is there.
   EXPECT_GT(differing(img, sky, 0, h - 20, w - 1, h - 1), w * 20 / 2);
-  if (const char* dir = std::getenv("QUADSTEP_VIZ_DEMO_DIR"); dir != nullptr && *dir != '\0')
+  // For a person to look at: one frame per built-in terrain.
+  if (const char* dir = std::getenv("QUADSTEP_VIZ_DEMO_DIR"); dir != nullptr && *dir != '\0') {
     viz::write_png(std::filesystem::path(dir) / "render_flat.png", img);
+    for (const auto& name : terrain::TerrainSpec::builtin_names()) {
+      const auto t = terrain::TerrainSpec::load(name);
+      World w(t, robot_xml());
+      w.reset(model.default_posture());
+      Renderer r(w.model());
+      viz::Image frame;
+      if (r.render(w.data(), frame))
+        viz::write_png(std::filesystem::path(dir) / ("render_" + name + ".png"), frame);
+    }
+  }
 
   // Frames every 0.05 s of simulated time over 0.12 s: at 0, 0.05 and 0.10.
   const auto dir =
