@@ -16,7 +16,7 @@ preview:
   swing_duration: [0.5, 0.9]
   # CoP-shift bound |δp_x|, |δp_y| per phase, m (horizontal frame). Ours: about a third of the
   # support polygon's size; larger shifts are rejected by the CoP constraint anyway.
-  cop_shift: [0.25, 0.25]
+  cop_shift: [0.3, 0.5]
   # Foothold region (footshift box around the stance frame), x × y, m: paper Sec. VI-A
   # ("from 20 cm × 23.5 cm to 34 cm × 28 cm"), Fig. 7.
   foothold_region: [0.34, 0.28]
@@ -57,7 +57,7 @@ cost:
   reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
     offset: 1000.0          # checked in tests/planners/coupled_planner_test.cc)
-    box: [0.22, 0.12]       # |foot − (CoM + stance frame)| per axis (horizontal frame), m
+    box: [0.22, 0.20]       # |foot − (CoM + stance frame)| per axis (horizontal frame), m
 
 solver:
   # CMA-ES (optim::CmaEs, box bounds, linear scaling of each box to [0, 10] as the authors'
@@ -65,7 +65,7 @@ solver:
   # course (paper Sec. VI-A). Ours: a small λ and a generation cap, warm-started from the
   # previous cycle, so one cycle takes a few ms (bench/coupled_bench.cc).
   lambda: 24                # ours (Hansen's default for n = 26 is 13)
-  sigma_warm: 1.0           # ours: 10 % of each box around the previous solution
+  sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
   max_generations: 120      # ours (warm run)
   max_generations_retry: 400  # ours (retry, over its IPOP restarts)
@@ -87,6 +87,10 @@ horizon:
   hold_duration: 0.8
   max_holds: 3              # ours: consecutive holds before the planner gives up
   max_course_time: 150.0    # ours: planned seconds before it gives up
+  # Launch from rest, s. Ours: from rest a linear CoP (2) cannot reach the next support triangle
+  # and keep the cart-table bounded in one phase; a four-foot phase whose CoP steps back and then
+  # moves to the shared region of the next triangles (the scripted crawl's start) does.
+  launch_duration: 1.0
   # Phases committed per optimization: paper Sec. IV-B1 / authors num_controls_ = 1.
   commit_phases: 1
 

@@ -106,7 +106,7 @@ VecX PreviewParams::nominal() const {
   VecX x = VecX::Zero(kNumVariables);
   for (int k = 0; k < kNumSlots; ++k)
     x[Layout::duration(k)] =
-        Layout::is_swing(k) ? 0.5 * (swing_duration[0] + swing_duration[1]) : 0.1;
+        Layout::is_swing(k) ? std::max(swing_duration[0], 0.6) : std::max(stance_duration[0], 0.3);
   return x;
 }
 
@@ -116,6 +116,16 @@ Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2&
                  double yaw) {
   // Authors: CoM at the end of the phase + stance posture + footshift (horizontal frame).
   return com_xy + rotate(p.stance[idx(f)] + footshift_h, yaw);
+}
+
+Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration) {
+  // With e = ξ − p (ξ = x + ẋ/ω, the divergent component of the cart-table) and p(t) = p0 + δp
+  // t/T, e(T) = e^{ωT}(e0 − δp/(ωT)) + δp/(ωT); this δp gives e(T) = 0.
+  if (duration <= 1e-9) return Vec2::Zero();
+  const double omega = std::sqrt(p.gravity / p.body_height);
+  const Vec2 e0 = s.com_pos.head<2>() + s.com_vel.head<2>() / omega - s.cop.head<2>();
+  const double E = std::exp(omega * duration);
+  return (omega * duration * E / (E - 1.0)) * e0;
 }
 
 void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref<const VecX>& x,
@@ -130,7 +140,8 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref
     ph.slot = (start.slot + i) % kNumSlots;
     ph.swing = kScheduleSwing[ph.slot];
     ph.duration = std::max(0.0, x[Layout::duration(ph.slot)]);
-    ph.cop_shift = rotate(x.segment<2>(Layout::cop_shift(ph.slot)), yaw);
+    ph.cop_shift = rotate(x.segment<2>(Layout::cop_shift(ph.slot)), yaw) +
+                   stabilizing_shift(p, s, ph.duration);
     ph.start = s;
     ph.feet_start = feet;
     // Eqs. (2)-(3) in closed form; the vertical is the model's constant pendulum height.

@@ -75,7 +75,8 @@ struct PreviewParams {
   static PreviewParams from_config(const Config& cfg, robot::RobotModel& model);
   // Lower/upper bound vectors of the 26 variables.
   void bounds(VecX& lower, VecX& upper) const;
-  // Nominal decision vector (the authors' start point: short phases, zero shifts).
+  // Nominal decision vector: 0.3 s stance, 0.6 s swing phases, zero shifts (the authors start
+  // at 0.1 s and zero shifts; a crawl needs time to move the CoP across).
   VecX nominal() const;
 };
 
@@ -107,6 +108,14 @@ struct PhaseRollout {
   FootArray<Vec2> feet_start{}, feet_end{};
 };
 using Rollout = std::array<PhaseRollout, kNumSlots>;
+
+// The CoP shift of a phase of `duration` from state `s` that ends the phase with the divergent
+// component of motion ξ = x + ẋ/ω on the CoP. The decision variable δp of a phase is the CoP
+// shift relative to this one (ours): the same linear CoP (2) and cart-table (3), reparametrized so
+// a change of an early phase's shift does not grow as e^{ω·horizon} through the later phases
+// (the cost landscape of the unstable cart-table in the authors' parametrization is then far
+// better conditioned for a small CMA-ES budget). The map is a bijection for a given state.
+Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration);
 
 // Rolls out the 6 phases of x from `start` (horizontal part only; z of the footholds is not
 // needed for the cost). No allocation.

@@ -1,0 +1,249 @@
+#pragma once
+// The coupled motion and foothold planner (Sec. IV-B): a PreviewProblem (the 26-variable
+// decision vector of the preview schedule → the cost (9) with the velocity (10), MCoT (11) and
+// terrain (12) terms and the soft constraints (13), (14) and the terrain boundary) handed to the
+// generic optim::CmaEs, on a receding horizon of N = 1 cycle: the next cycle is optimized from
+// the predicted state at the end of the phase that executes, warm-started from the previous
+// solution, and its first phase is committed to the MotionPlan.
+//
+// The paper's solver (λ = 1850, unlimited iterations) took 10–15 min per course; this one uses a
+// small λ and a generation cap, warm-started, so one cycle takes milliseconds (bench/).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "quadstep/core/config.h"
+#include "quadstep/optim/cma_es.h"
+#include "quadstep/plan/motion_plan.h"
+#include "quadstep/plan/reference_source.h"
+#include "quadstep/planners/preview/preview_model.h"
+#include "quadstep/terrain/terrain_model.h"
+
+namespace quadstep::terrain {
+class TerrainSpec;
+}
+
+namespace quadstep::planners::coupled {
+
+using preview::PreviewParams;
+using preview::PreviewStart;
+
+// The authors' soft constraint (Constraint::computeSoft): weight·‖violation‖₂ + offset, the
+// offset added once when any bound is violated.
+struct SoftConstraint {
+  double weight = 1.0e4;
+  double offset = 1.0e3;
+  double cost(double violation_norm) const {
+    return violation_norm > 0.0 ? weight * violation_norm + offset : 0.0;
+  }
+};
+
+struct CostParams {
+  // Weights of (9): velocity (10), terrain (12), CoM energy / MCoT (11) — Sec. VI-A 300/30/10.
+  double velocity = 300.0;
+  double terrain = 30.0;
+  double cot = 10.0;
+  // Soft constraints: CoP in the support polygon shrunk by r (13), preview-model pendulum (14),
+  // terrain boundary at `terrain_threshold` of the maximum cost (Sec. VI-A), leg reach (ours).
+  SoftConstraint cop;
+  SoftConstraint model;
+  SoftConstraint terrain_boundary{1.0e3, 5.0e2};
+  SoftConstraint reach;
+  double terrain_threshold = 0.8;
+  double max_pendulum_length = 0.65;  // ‖x − p‖ upper bound (14), m
+  double max_lean = 0.25;             // atan(|x − p|_xy / h) per axis (14), rad
+  Vec2 reach_box{0.22, 0.12};         // stance foot offset from its stance-frame point, m
+};
+
+// The terms of one evaluation (unweighted where a "violation" is named).
+struct CostBreakdown {
+  double velocity = 0, cot = 0, terrain = 0;
+  double cop_violation = 0, model_violation = 0, terrain_violation = 0, reach_violation = 0;
+  double total = 0;
+  double max_touchdown_cost = 0;  // highest terrain cost at a new touch-down
+  double min_cop_margin = 0;      // smallest CoP distance inside its support polygon, m
+  // Feasible: no soft constraint violated (a CoP violation is never reported feasible).
+  bool feasible() const {
+    return cop_violation == 0 && model_violation == 0 && terrain_violation == 0 &&
+           reach_violation == 0;
+  }
+};
+
+// Decision vector → cost for one start state and velocity command. Constant model, fixed-size
+// workspace: evaluate() allocates nothing.
+class PreviewProblem final : public optim::Objective {
+ public:
+  PreviewProblem(const PreviewParams& preview, const CostParams& cost,
+                 const terrain::TerrainModel& terrain);
+
+  void set_start(const PreviewStart& start) { start_ = start; }
+  // Desired horizontal CoM velocity (world frame).
+  void set_command(const Vec2& velocity) { command_ = velocity; }
+  const PreviewStart& start() const { return start_; }
+  const Vec2& command() const { return command_; }
+
+  double evaluate(const Eigen::Ref<const VecX>& x) override;
+  CostBreakdown breakdown(const Eigen::Ref<const VecX>& x);
+  long evaluations() const { return evaluations_; }
+  const preview::Rollout& last_rollout() const { return work_; }
+
+ private:
+  template <bool kDetail>
+  double cost(const Eigen::Ref<const VecX>& x, CostBreakdown* detail);
+
+  PreviewParams p_;
+  CostParams c_;
+  const terrain::TerrainModel& terrain_;
+  PreviewStart start_;
+  Vec2 command_ = Vec2::Zero();
+  preview::Rollout work_{};
+  long evaluations_ = 0;
+};
+
+// A statically sensible crawl as a CMA-ES start point: durations of `base`, footholds advanced by
+// the command, CoP targets in the shared region of consecutive support triangles, the first CoP
+// shift corrected for a bounded (DCM-consistent) cart-table motion.
+VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec2& command,
+                    const VecX& base);
+
+struct SolverParams {
+  int lambda = 24;
+  double sigma_warm = 1.0;  // scaled space [0, 10] per variable (linScalingStrategy)
+  double sigma_cold = 3.0;
+  long max_generations = 120;
+  long max_generations_retry = 400;
+  int retry_restarts = 2;  // IPOP restarts of the retry
+  std::uint64_t seed = 1;
+};
+
+struct CoupledParams {
+  PreviewParams preview;
+  CostParams cost;
+  SolverParams solver;
+  double speed = 0.1;            // commanded speed towards the goal, m/s
+  double approach_time = 2.0;    // command = (goal − CoM)/approach_time, capped at speed, s
+  double goal_tolerance = 0.05;  // stop when the predicted CoM is this close, m
+  double stop_duration = 1.5;    // final four-foot phase to rest at the goal, s
+  double hold_duration = 0.8;    // four-foot rest phase after an infeasible cycle, s
+  int max_holds = 3;             // consecutive holds before giving up
+  double max_course_time = 120;  // s of planned time before giving up
+  int commit_phases = 1;         // phases committed per optimization (receding horizon)
+  double launch_duration = 1.0;  // four-foot launch phase from rest, s
+  // Height-deviation window of the costmap the planner uses on exact terrain (see
+  // planner_costmap), m; <= 0 keeps the terrain's own.
+  double costmap_window_half = 0.0;
+
+  // config/coupled.yaml and the robot's kinematic data (updates `model` at its default posture).
+  static CoupledParams from_config(const Config& cfg, robot::RobotModel& model);
+};
+
+// The exact terrain with the planner's costmap window (coupled.costmap_window_half), see
+// config/coupled.yaml for why.
+terrain::TerrainSpec planner_costmap(const terrain::TerrainSpec& terrain,
+                                     const CoupledParams& params);
+
+struct CycleResult {
+  VecX x;
+  CostBreakdown cost;
+  bool feasible = false;
+  bool retried = false;
+  long evaluations = 0;
+  double seconds = 0.0;
+};
+
+// One cycle: CMA-ES on the PreviewProblem, warm (small σ from the previous solution) and, if the
+// best is infeasible, a cold retry (large σ, IPOP restarts).
+class CoupledPlanner {
+ public:
+  CoupledPlanner(const CoupledParams& params, const terrain::TerrainModel& terrain);
+  CycleResult optimize(const PreviewStart& start, const Vec2& command, const VecX& x0);
+  PreviewProblem& problem() { return problem_; }
+  const CoupledParams& params() const { return params_; }
+
+ private:
+  CoupledParams params_;
+  PreviewProblem problem_;
+  optim::CmaEs warm_, cold_;
+};
+
+// A committed touch-down (for reports and tests).
+struct Touchdown {
+  double t = 0;
+  Foot foot = Foot::LF;
+  Vec3 pos = Vec3::Zero();
+  double cost = 0;
+};
+
+// The receding horizon: optimize a cycle from the predicted state, commit its first phase(s),
+// repeat; stop at the goal with four feet down.
+class RecedingPlanner {
+ public:
+  RecedingPlanner(const CoupledParams& params, const terrain::TerrainModel& terrain,
+                  const PreviewStart& start, const Vec2& goal);
+
+  // Plans and commits the next phase(s). Returns false once done.
+  bool step();
+  // Steps until done (plan-only mode).
+  void plan_all();
+
+  const plan::MotionPlan& plan() const { return plan_; }
+  plan::MotionPlan& mutable_plan() { return plan_; }
+  bool done() const { return done_; }
+  bool failed() const { return failed_; }
+  bool reached_goal() const { return done_ && !failed_; }
+  // Start time of the last committed preview phase (the one executing while the next is planned).
+  double last_commit_start() const { return last_commit_start_; }
+  const PreviewStart& predicted() const { return state_; }
+  const CoupledParams& params() const { return planner_.params(); }
+
+  // Reports.
+  const std::vector<double>& cycle_seconds() const { return cycle_seconds_; }
+  const std::vector<long>& cycle_evaluations() const { return cycle_evals_; }
+  const std::vector<Touchdown>& touchdowns() const { return touchdowns_; }
+  // CoP at every committed phase boundary (linear in between), with its time.
+  const std::vector<std::pair<double, Vec2>>& cop_path() const { return cop_path_; }
+  // Support polygon (stance feet, xy) of every committed preview phase.
+  const std::vector<std::vector<Vec2>>& support_polygons() const { return polygons_; }
+  int holds() const { return holds_total_; }
+  int infeasible_cycles() const { return infeasible_; }
+  int retries() const { return retries_; }
+
+ private:
+  void commit(const preview::PhaseRollout& ph);
+  void rest(const Vec2& target, double duration);
+
+  const terrain::TerrainModel& terrain_;
+  CoupledPlanner planner_;
+  PreviewStart state_;
+  Vec2 goal_;
+  VecX x_;
+  plan::MotionPlan plan_;
+  double t0_ = 0.0;
+  double last_commit_start_ = 0.0;
+  bool done_ = false, failed_ = false;
+  int holds_ = 0, holds_total_ = 0, infeasible_ = 0, retries_ = 0;
+  std::vector<double> cycle_seconds_;
+  std::vector<long> cycle_evals_;
+  std::vector<Touchdown> touchdowns_;
+  std::vector<std::pair<double, Vec2>> cop_path_;
+  std::vector<std::vector<Vec2>> polygons_;
+};
+
+// The closed loop's reference source: samples the committed plan every control tick and plans
+// the next phase as soon as the last committed one starts executing.
+class CoupledReferenceSource final : public plan::ReferenceSource {
+ public:
+  CoupledReferenceSource(const CoupledParams& params, const terrain::TerrainModel& terrain,
+                         const PreviewStart& start, const Vec2& goal);
+  void reference(const RobotState& state, plan::Reference& ref) override;
+  bool finished(double t) const override;
+  const RecedingPlanner& planner() const { return planner_; }
+
+ private:
+  RecedingPlanner planner_;
+};
+
+// The standing start of a plan: CoM, attitude and feet (world), at rest, CoP under the CoM.
+PreviewStart preview_start(double t, const Vec3& com, const Vec3& rpy, const FootArray<Vec3>& feet);
+
+}  // namespace quadstep::planners::coupled

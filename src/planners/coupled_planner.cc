@@ -1,0 +1,468 @@
+#include "quadstep/planners/coupled/coupled_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "quadstep/robot/robot_model.h"
+#include "quadstep/terrain/terrain_spec.h"
+
+namespace quadstep::planners::coupled {
+namespace {
+
+using preview::kNumSlots;
+using preview::Layout;
+using preview::shift_to_world;
+
+optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold) {
+  optim::CmaEsOptions o;
+  o.lambda = p.solver.lambda;
+  o.sigma0 = cold ? p.solver.sigma_cold : p.solver.sigma_warm;
+  o.seed = p.solver.seed + (cold ? 7919 : 0);
+  p.preview.bounds(o.lower, o.upper);
+  o.scale_to_bounds = true;
+  o.max_generations = cold ? p.solver.max_generations_retry : p.solver.max_generations;
+  o.f_tolerance = 1e-9;
+  o.max_restarts = cold ? p.solver.retry_restarts : 0;
+  o.preallocate_restarts = true;
+  return o;
+}
+
+SoftConstraint soft(const Config& cfg, const std::string& key) {
+  return {cfg.get_positive(key + ".weight"), cfg.get<double>(key + ".offset")};
+}
+
+Vec2 line_intersection(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const Vec2 r = b - a, q = d - c;
+  const double den = r.x() * q.y() - r.y() * q.x();
+  if (std::abs(den) < 1e-12) return 0.5 * (a + c);
+  const Vec2 w = c - a;
+  return a + r * ((w.x() * q.y() - w.y() * q.x()) / den);
+}
+
+Vec2 incenter(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double la = (b - c).norm(), lb = (c - a).norm(), lc = (a - b).norm();
+  const double s = la + lb + lc;
+  return s > 1e-12 ? Vec2((la * a + lb * b + lc * c) / s) : Vec2((a + b + c) / 3.0);
+}
+
+// CoP target for the end of a phase of `slot`: the incentre of the region shared by the two
+// support triangles of the side that swings next (the opposite side's feet and the crossing of
+// the quad's diagonals).
+Vec2 cop_target(int slot, const FootArray<Vec2>& f) {
+  const Vec2 x =
+      line_intersection(f[idx(Foot::LF)], f[idx(Foot::RH)], f[idx(Foot::RF)], f[idx(Foot::LH)]);
+  // Slots 0-2 end inside the LH/LF swing triangles (the right side carries), 3-5 the RH/RF ones.
+  if (slot <= 2) return incenter(f[idx(Foot::RF)], f[idx(Foot::RH)], x);
+  return incenter(f[idx(Foot::LF)], f[idx(Foot::LH)], x);
+}
+
+}  // namespace
+
+VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec2& command,
+                    const VecX& base) {
+  // A statically sensible crawl for CMA-ES to refine: footholds advanced by the command over
+  // half a cycle, the CoP at the shared region of consecutive support triangles, and the first
+  // CoP shift corrected so that the divergent component of motion ends at the last CoP target
+  // (a bounded cart-table motion, as the scripted crawl's DCM pass).
+  VecX x = base;
+  const double yaw = start.rpy.z();
+  const Vec2 cmd_h = shift_to_world(command, -yaw);
+  double cycle = 0.0;
+  for (int k = 0; k < kNumSlots; ++k) cycle += x[Layout::duration(k)];
+  VecX lo, hi;
+  p.bounds(lo, hi);
+  for (int k = 0; k < kNumSlots; ++k)
+    if (Layout::is_swing(k)) {
+      x.segment<2>(Layout::footshift(k)) = 0.5 * cycle * cmd_h;
+      x[Layout::footshift(k) + 1] = 0.0;
+    }
+  preview::Rollout ro;
+  const double omega = std::sqrt(p.gravity / p.body_height);
+  // The body's centre line (horizontal frame): the footholds stay on it while the CoM sways.
+  Vec2 centre = Vec2::Zero();
+  for (const Vec3& f : start.feet) centre += 0.25 * f.head<2>();
+  const double line_y = shift_to_world(centre, -yaw).y();
+  for (int it = 0; it < 4; ++it) {
+    preview::rollout(p, start, x, ro);
+    for (int i = 0; i < kNumSlots; ++i)
+      if (ro[i].swing >= 0) {
+        const Vec2 c_h = shift_to_world(ro[i].end.com_pos.head<2>(), -yaw);
+        x[Layout::footshift(ro[i].slot) + 1] = line_y - c_h.y();
+      }
+    // CoP shifts: zero relative to the stabilizing shift (the divergent component ends on the
+    // CoP every phase); CMA-ES moves the CoP into the support regions.
+    for (int k = 0; k < kNumSlots; ++k) x.segment<2>(Layout::cop_shift(k)).setZero();
+  }
+  (void)omega;
+  return x.cwiseMax(lo).cwiseMin(hi);
+}
+
+// ---------------------------------------------------------------- parameters
+
+CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& model) {
+  CoupledParams p;
+  p.preview = PreviewParams::from_config(cfg, model);
+  const std::string c = "coupled.cost.";
+  p.cost.velocity = cfg.get<double>(c + "velocity_weight");
+  p.cost.terrain = cfg.get<double>(c + "terrain_weight");
+  p.cost.cot = cfg.get<double>(c + "cot_weight");
+  p.cost.cop = soft(cfg, c + "cop_constraint");
+  p.cost.model = soft(cfg, c + "model_constraint");
+  p.cost.terrain_boundary = soft(cfg, c + "terrain_constraint");
+  p.cost.reach = soft(cfg, c + "reach_constraint");
+  p.cost.terrain_threshold = cfg.get_positive(c + "terrain_constraint.threshold");
+  p.cost.max_pendulum_length = cfg.get_positive(c + "model_constraint.max_length");
+  p.cost.max_lean = cfg.get_positive(c + "model_constraint.max_lean");
+  const auto reach = cfg.get_list(c + "reach_constraint.box", 2);
+  p.cost.reach_box = Vec2(reach[0], reach[1]);
+  const std::string s = "coupled.solver.";
+  p.solver.lambda = cfg.get<int>(s + "lambda");
+  p.solver.sigma_warm = cfg.get_positive(s + "sigma_warm");
+  p.solver.sigma_cold = cfg.get_positive(s + "sigma_cold");
+  p.solver.max_generations = cfg.get<long>(s + "max_generations");
+  p.solver.max_generations_retry = cfg.get<long>(s + "max_generations_retry");
+  p.solver.retry_restarts = cfg.get<int>(s + "retry_restarts");
+  p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
+  const std::string h = "coupled.horizon.";
+  p.speed = cfg.get_positive(h + "speed");
+  p.approach_time = cfg.get_positive(h + "approach_time");
+  p.goal_tolerance = cfg.get_positive(h + "goal_tolerance");
+  p.stop_duration = cfg.get_positive(h + "stop_duration");
+  p.hold_duration = cfg.get_positive(h + "hold_duration");
+  p.max_holds = cfg.get<int>(h + "max_holds");
+  p.max_course_time = cfg.get_positive(h + "max_course_time");
+  p.commit_phases = std::max(1, cfg.get<int>(h + "commit_phases"));
+  p.launch_duration = cfg.get_positive(h + "launch_duration");
+  p.costmap_window_half = cfg.get<double>("coupled.costmap_window_half");
+  return p;
+}
+
+terrain::TerrainSpec planner_costmap(const terrain::TerrainSpec& terrain,
+                                     const CoupledParams& params) {
+  terrain::TerrainSpec t = terrain;
+  if (params.costmap_window_half > 0.0) {
+    terrain::HeightDeviationParams hd = t.cost_params();
+    hd.window_half = params.costmap_window_half;
+    t.set_cost_params(hd);
+  }
+  return t;
+}
+
+PreviewStart preview_start(double t, const Vec3& com, const Vec3& rpy,
+                           const FootArray<Vec3>& feet) {
+  PreviewStart s;
+  s.t = t;
+  s.slot = 0;
+  s.com_pos = com;
+  s.cop = com.head<2>();
+  s.rpy = rpy;
+  s.feet = feet;
+  return s;
+}
+
+// ---------------------------------------------------------------- the problem
+
+PreviewProblem::PreviewProblem(const PreviewParams& preview, const CostParams& cost,
+                               const terrain::TerrainModel& terrain)
+    : p_(preview), c_(cost), terrain_(terrain) {}
+
+double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<false>(x, nullptr); }
+
+CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {
+  CostBreakdown b;
+  cost<true>(x, &b);
+  return b;
+}
+
+template <bool kDetail>
+double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* detail) {
+  ++evaluations_;
+  preview::rollout(p_, start_, x, work_);
+  const double yaw = start_.rpy.z();
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  const double r = p_.stability_margin;
+  const double h = p_.body_height;
+  double total_time = 0.0, cot = 0.0, terrain = 0.0;
+  double cop_v2 = 0.0, model_v2 = 0.0, terrain_v2 = 0.0, reach_v2 = 0.0;
+  double max_td = 0.0, min_margin = std::numeric_limits<double>::infinity();
+  std::array<double, 4> margins;
+
+  for (int i = 0; i < kNumSlots; ++i) {
+    const preview::PhaseRollout& ph = work_[i];
+    if (ph.duration <= 1e-9) continue;
+    total_time += ph.duration;
+    FootArray<bool> stance{true, true, true, true};
+    if (ph.swing >= 0) stance[ph.swing] = false;
+
+    // (13): the CoP at the start and the end of the phase inside the support polygon shrunk by
+    // r (the linear CoP then stays inside: the polygon is convex). The first phase's start CoP
+    // is the current one and is not checked (as the authors).
+    for (int e = (i == 0 ? 1 : 0); e < 2; ++e) {
+      const Vec2 q = (e == 0 ? ph.start.cop : ph.end.cop).head<2>();
+      const int n = preview::support_margins(ph.feet_start, stance, q, margins);
+      for (int k = 0; k < n; ++k) {
+        min_margin = std::min(min_margin, margins[k]);
+        if (margins[k] < r) cop_v2 += (r - margins[k]) * (r - margins[k]);
+      }
+    }
+
+    // (14): the pendulum vector x − p at the end of the phase: length and lean per axis.
+    const Vec2 d = ph.end.com_pos.head<2>() - ph.end.cop.head<2>();
+    const double len = std::sqrt(h * h + d.squaredNorm());
+    if (len > c_.max_pendulum_length)
+      model_v2 += (len - c_.max_pendulum_length) * (len - c_.max_pendulum_length);
+    const double dx_h = cy * d.x() + sy * d.y(), dy_h = -sy * d.x() + cy * d.y();
+    for (double lean : {std::atan(std::abs(dx_h) / h), std::atan(std::abs(dy_h) / h)})
+      if (lean > c_.max_lean) model_v2 += (lean - c_.max_lean) * (lean - c_.max_lean);
+
+    // (11): point-mass MCoT of the phase, K / (m g d) = ½‖ẋ‖² / (g d).
+    const double dist =
+        std::max((ph.end.com_pos.head<2>() - ph.start.com_pos.head<2>()).norm(), 0.01);
+    cot += 0.5 * ph.end.com_vel.head<2>().squaredNorm() / (p_.gravity * dist);
+
+    // (12) and the terrain boundary: the cost of the new foothold; above the threshold (80 % of
+    // the maximum) it is a soft-constraint violation.
+    if (ph.swing >= 0) {
+      const Vec2& f = ph.feet_end[ph.swing];
+      const double tc = terrain_.cost(f.x(), f.y());
+      terrain += tc;
+      max_td = std::max(max_td, tc);
+      if (tc > c_.terrain_threshold)
+        terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold);
+    }
+
+    // Leg reach (ours): every foot at the phase end within a box around its stance-frame point
+    // (the foothold region bounds only the touch-down; the body keeps moving afterwards).
+    const Vec2 c = ph.end.com_pos.head<2>();
+    for (int l = 0; l < kNumLegs; ++l) {
+      const Vec2 w = ph.feet_end[l] - c;
+      const Vec2 off = Vec2(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()) - p_.stance[l];
+      for (int a = 0; a < 2; ++a) {
+        const double v = std::abs(off[a]) - c_.reach_box[a];
+        if (v > 0) reach_v2 += v * v;
+      }
+    }
+  }
+
+  // (10): the average velocity over the horizon against the command.
+  const Vec2 travel = work_[kNumSlots - 1].end.com_pos.head<2>() - start_.com_pos.head<2>();
+  const Vec2 avg = total_time > 0 ? Vec2(travel / total_time) : Vec2::Zero();
+  const double velocity = (command_ - avg).squaredNorm();
+
+  const double cop_v = std::sqrt(cop_v2), model_v = std::sqrt(model_v2);
+  const double terrain_v = std::sqrt(terrain_v2), reach_v = std::sqrt(reach_v2);
+  const double total = c_.velocity * velocity + c_.cot * cot + c_.terrain * terrain +
+                       c_.cop.cost(cop_v) + c_.model.cost(model_v) +
+                       c_.terrain_boundary.cost(terrain_v) + c_.reach.cost(reach_v);
+  if constexpr (kDetail) {
+    detail->velocity = velocity;
+    detail->cot = cot;
+    detail->terrain = terrain;
+    detail->cop_violation = cop_v;
+    detail->model_violation = model_v;
+    detail->terrain_violation = terrain_v;
+    detail->reach_violation = reach_v;
+    detail->total = total;
+    detail->max_touchdown_cost = max_td;
+    detail->min_cop_margin = min_margin;
+  }
+  return total;
+}
+
+// ---------------------------------------------------------------- one cycle
+
+CoupledPlanner::CoupledPlanner(const CoupledParams& params, const terrain::TerrainModel& terrain)
+    : params_(params),
+      problem_(params.preview, params.cost, terrain),
+      warm_(preview::kNumVariables, solver_options(params, false)),
+      cold_(preview::kNumVariables, solver_options(params, true)) {}
+
+CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& command,
+                                     const VecX& x0) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  problem_.set_start(start);
+  problem_.set_command(command);
+  CycleResult out;
+  const long e0 = problem_.evaluations();
+  // Warm start: the previous solution as the mean (it is indexed by schedule slot, so the
+  // receding horizon's shift is implicit), or the heuristic crawl if that is better; small σ.
+  const VecX seed = heuristic_seed(params_.preview, start, command, x0);
+  const VecX& mean = problem_.evaluate(seed) < problem_.evaluate(x0) ? seed : x0;
+  const optim::CmaEsResult& warm = warm_.minimize(problem_, mean);
+  out.x = warm.best_x;
+  out.cost = problem_.breakdown(out.x);
+  {
+    // CMA-ES never evaluates its mean: keep the start point if no sample beat it.
+    const CostBreakdown b = problem_.breakdown(mean);
+    if (b.total < out.cost.total) {
+      out.x = mean;
+      out.cost = b;
+    }
+  }
+  if (!out.cost.feasible()) {
+    // Cold retry: large σ and IPOP restarts, from the same mean; keep the better.
+    out.retried = true;
+    const optim::CmaEsResult& cold = cold_.minimize(problem_, out.x);
+    const CostBreakdown b = problem_.breakdown(cold.best_x);
+    if ((b.feasible() && !out.cost.feasible()) || b.total < out.cost.total) {
+      out.x = cold.best_x;
+      out.cost = b;
+    }
+  }
+  out.feasible = out.cost.feasible();
+  out.evaluations = problem_.evaluations() - e0;
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+// ---------------------------------------------------------------- receding horizon
+
+RecedingPlanner::RecedingPlanner(const CoupledParams& params, const terrain::TerrainModel& terrain,
+                                 const PreviewStart& start, const Vec2& goal)
+    : terrain_(terrain), planner_(params, terrain), state_(start), goal_(goal) {
+  x_ = params.preview.nominal();
+  t0_ = start.t;
+  last_commit_start_ = start.t;
+  cop_path_.emplace_back(start.t, start.cop);
+}
+
+void RecedingPlanner::commit(const preview::PhaseRollout& ph) {
+  const double t = state_.t;
+  if (ph.duration > 1e-9) {
+    last_commit_start_ = t;
+    std::vector<Vec2> poly;
+    for (int k : {idx(Foot::LF), idx(Foot::RF), idx(Foot::RH), idx(Foot::LH)})
+      if (k != ph.swing) poly.push_back(state_.feet[k].head<2>());
+    polygons_.push_back(std::move(poly));
+  }
+  preview::append_phase(planner_.params().preview, terrain_, ph, state_, plan_);
+  if (ph.duration > 1e-9) {
+    cop_path_.emplace_back(state_.t, state_.cop);
+    if (ph.swing >= 0) {
+      const Vec3& f = state_.feet[ph.swing];
+      touchdowns_.push_back({state_.t - planner_.params().preview.load_transfer,
+                             static_cast<Foot>(ph.swing), f, terrain_.cost(f.x(), f.y())});
+    }
+  }
+}
+
+void RecedingPlanner::rest(const Vec2& target, double duration) {
+  last_commit_start_ = state_.t;
+  std::vector<Vec2> poly;
+  for (int k : {idx(Foot::LF), idx(Foot::RF), idx(Foot::RH), idx(Foot::LH)})
+    poly.push_back(state_.feet[k].head<2>());
+  polygons_.push_back(std::move(poly));
+  preview::append_rest_phase(planner_.params().preview, target, duration, state_, plan_);
+  cop_path_.emplace_back(state_.t, state_.cop);
+}
+
+bool RecedingPlanner::step() {
+  if (done_) return false;
+  const CoupledParams& P = planner_.params();
+  const Vec2 com = state_.com_pos.head<2>();
+  const Vec2 to_goal = goal_ - com;
+  // At the goal: four feet down, the CoM to rest at the goal (inside the support polygon).
+  if (to_goal.norm() < P.goal_tolerance) {
+    rest(goal_, P.stop_duration);
+    done_ = true;
+    return false;
+  }
+  if (state_.t - t0_ > P.max_course_time) {
+    rest(com, P.stop_duration);
+    done_ = failed_ = true;
+    return false;
+  }
+  // From rest, a linear CoP cannot put the CoP inside the next support triangle and keep the
+  // cart-table bounded in one phase; launch first (ours, as the scripted crawl): a four-foot phase
+  // whose CoP steps back to p_a at once and then moves linearly to the target p_b, with p_a such
+  // that the divergent component ξ ends on p_b: c0 = p_a + (p_b − p_a)(1 − e^{−ωT})/(ωT).
+  if (state_.com_vel.head<2>().norm() < 1e-9 && state_.com_acc.head<2>().norm() < 1e-9) {
+    FootArray<Vec2> f;
+    for (int i = 0; i < kNumLegs; ++i) f[i] = state_.feet[i].head<2>();
+    // The launch ends where the next swing needs the CoP; it stands in for a stance slot.
+    int next = state_.slot;
+    while (!Layout::is_swing(next)) next = (next + 1) % kNumSlots;
+    const int prev = (next + kNumSlots - 1) % kNumSlots;
+    const Vec2 pb = cop_target(prev, f);
+    const double T = P.launch_duration;
+    const double wT = std::sqrt(P.preview.gravity / P.preview.body_height) * T;
+    const double k = (1.0 - std::exp(-wT)) / wT;
+    const Vec2 pa = (com - k * pb) / (1.0 - k);
+    preview::PhaseRollout ph;
+    ph.slot = prev;
+    ph.swing = -1;
+    ph.duration = T;
+    ph.cop_shift = pb - pa;
+    ph.feet_start = ph.feet_end = f;
+    state_.cop = pa;
+    cop_path_.emplace_back(state_.t, pa);
+    commit(ph);
+    return true;
+  }
+  // The user command (10): towards the goal at the commanded speed, slowing down on approach.
+  Vec2 command = to_goal / P.approach_time;
+  if (command.norm() > P.speed) command *= P.speed / command.norm();
+
+  const CycleResult res = planner_.optimize(state_, command, x_);
+  cycle_seconds_.push_back(res.seconds);
+  cycle_evals_.push_back(res.evaluations);
+  retries_ += res.retried ? 1 : 0;
+  if (!res.feasible) {
+    // Never execute an infeasible plan: hold (four feet down, CoM to rest inside the polygon),
+    // then replan from rest; give up after max_holds in a row.
+    ++infeasible_;
+    ++holds_;
+    ++holds_total_;
+    rest(com, P.hold_duration);
+    if (holds_ > P.max_holds) {
+      done_ = failed_ = true;
+      return false;
+    }
+    return true;
+  }
+  holds_ = 0;
+  x_ = res.x;
+  // Commit the first phase(s); a zero-duration phase takes the next one with it.
+  preview::Rollout ro = planner_.problem().last_rollout();
+  planner_.problem().set_start(state_);
+  planner_.problem().evaluate(x_);
+  ro = planner_.problem().last_rollout();
+  int committed = 0;
+  for (int i = 0; i < kNumSlots && committed < P.commit_phases; ++i) {
+    commit(ro[i]);
+    if (ro[i].duration > 1e-9) ++committed;
+  }
+  return true;
+}
+
+void RecedingPlanner::plan_all() {
+  while (step()) {
+  }
+}
+
+// ---------------------------------------------------------------- reference source
+
+CoupledReferenceSource::CoupledReferenceSource(const CoupledParams& params,
+                                               const terrain::TerrainModel& terrain,
+                                               const PreviewStart& start, const Vec2& goal)
+    : planner_(params, terrain, start, goal) {
+  // The first phase is planned before the robot moves.
+  planner_.step();
+}
+
+void CoupledReferenceSource::reference(const RobotState& state, plan::Reference& ref) {
+  // Plan the next phase as soon as the last committed one starts executing (the optimization
+  // runs "while the current phase executes"; simulated time does not wait for it).
+  for (int guard = 0; guard < 8 && !planner_.done() && state.t >= planner_.last_commit_start();
+       ++guard)
+    planner_.step();
+  planner_.plan().sample(state.t, ref);
+}
+
+bool CoupledReferenceSource::finished(double t) const {
+  return planner_.done() && t >= planner_.plan().t_end();
+}
+
+}  // namespace quadstep::planners::coupled
