@@ -76,12 +76,15 @@ terrain:
   planar_curvature: 0.02
   features:
     height_deviation:
-      # Table I (paper): f_flat 0.01 m, f_max 0.06 m, T_max 1. Window: authors' IJRR
-      # terrain_map.yaml (square_size 0.12 -> ±0.12 m, sampled at 0.02).
+      # Table I (paper): f_flat 0.01 m, f_max 0.06 m, T_max 1. Window ±0.06 m (12 cm wide):
+      # the authors' IJRR terrain_map.yaml has square_size 0.12, which their node used as a
+      # half width (a 24 cm window), while the paper speaks of a small (2 cm) window. A 24 cm
+      # window is wider than the authors' own 22 cm stepping stones and would forbid every
+      # stone; 12 cm leaves each stone a central foothold area and still prices its edges.
       flat: 0.01
       max: 0.06
       max_cost: 1.0
-      window_half: 0.12
+      window_half: 0.06
       window_resolution: 0.02
       # Authors' IJRR weight 1 (the only enabled feature there).
       weight: 1.0
@@ -106,7 +109,8 @@ terrain:
     drop:
       # Cells within `window` [m] of a known cell more than `height` [m] lower or higher get the
       # maximum cost (ours): height 0.10 as the authors' min_allowed_height below a 0 floor;
-      # window 0.08 = the paper's 4 cm foothold inaccuracy (Sec. III-A 1) plus the strip a gap's
-      # near edge hides from the sensor.
+      # window 0.08 = the paper's 4 cm foothold inaccuracy (Sec. III-A 1) plus the strip a
+      # gap's near edge hides from the sensor; the exact terrain uses 0.06 (terrain::DropParams),
+      # its edges being exact.
       height: 0.10
       window: 0.08

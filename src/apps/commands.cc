@@ -174,6 +174,7 @@ void register_commands(CLI::App& app) {
   add_run(app);
   add_terrains(app);
   add_demo(app);
+  add_map_command(app);
 }
 
 int exit_code() { return g_exit_code; }

@@ -29,6 +29,7 @@ nlohmann::json RunMetrics::to_json() const {
           {"torque_limit_violations", torque_limit_violations},
           {"friction_cone_violations", friction_cone_violations},
           {"max_torque_ratio", max_torque_ratio},
+          {"max_torque_step_Nm", max_torque_step},
           {"max_friction_ratio", max_friction_ratio},
           {"controller_failures", controller_failures},
           {"controller_tick_us", {{"median", tick_median_us}, {"p99", tick_p99_us}, {"max", tick_max_us}}},
@@ -90,6 +91,10 @@ void RunRecorder::observe(const sim::StepSample& s) {
     torque_violation |= ratio > 1.0 + 1e-9;
   }
   m_.torque_limit_violations += torque_violation ? 1 : 0;
+  for (int a = 0; a < std::min(m->nu, kNumJoints); ++a) {
+    if (steps_ > 1) m_.max_torque_step = std::max(m_.max_torque_step, std::abs(d->actuator_force[a] - last_tau_[a]));
+    last_tau_[a] = d->actuator_force[a];
+  }
 
   // Friction cones and slip from the contacts MuJoCo solved.
   const auto& contacts = world_.foot_contacts();

@@ -102,4 +102,24 @@ void height_deviation_cost_layer(std::span<const float> heights, int nx, int ny,
   }
 }
 
+void drop_cost_layer(std::span<const float> heights, int nx, int ny, double cell_size,
+                     const DropParams& p, std::span<float> cost) {
+  const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
+  if (nx <= 0 || ny <= 0 || heights.size() < n || cost.size() < n || !(cell_size > 0.0))
+    throw std::invalid_argument("drop_cost_layer: bad grid size");
+  const int r = static_cast<int>(std::lround(p.window / cell_size));
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      const float h0 = heights[static_cast<size_t>(iy) * nx + ix];
+      if (!std::isfinite(h0)) continue;  // unknown cells already cost the maximum
+      bool drop = false;
+      for (int y = std::max(0, iy - r); y <= std::min(ny - 1, iy + r) && !drop; ++y)
+        for (int x = std::max(0, ix - r); x <= std::min(nx - 1, ix + r) && !drop; ++x) {
+          const float v = heights[static_cast<size_t>(y) * nx + x];
+          drop = std::isfinite(v) && std::abs(v - h0) > p.height;
+        }
+      if (drop) cost[static_cast<size_t>(iy) * nx + ix] = static_cast<float>(p.max_cost);
+    }
+}
+
 }  // namespace quadstep::terrain

@@ -409,7 +409,8 @@ void TerrainSpec::set_cost_params(const HeightDeviationParams& p) {
 
 void TerrainSpec::build_cost_grid() {
   // The exact costmap (Sec. III-A 1): exact heights sampled on a 2 cm grid aligned with the
-  // world origin, then the height-deviation feature of every cell. One cell of margin around
+  // world origin, then the height-deviation feature of every cell and the drop rule (the same
+  // two rules as the sensed map's, mapping::TerrainMap). One cell of margin around
   // the terrain so the edge cells see the unknown outside.
   if (min_allowed_height_) cost_params_.min_allowed_height = *min_allowed_height_;
   const double res = kCostCellSize;
@@ -427,6 +428,7 @@ void TerrainSpec::build_cost_grid() {
           static_cast<float>(height((ix0 + ix) * res, (iy0 + iy) * res));
   cost_grid_.assign(heights.size(), 1.0f);
   height_deviation_cost_layer(heights, grid_nx_, grid_ny_, res, cost_params_, cost_grid_);
+  drop_cost_layer(heights, grid_nx_, grid_ny_, res, DropParams{}, cost_grid_);
 }
 
 // ---------------------------------------------------------------------------------------------

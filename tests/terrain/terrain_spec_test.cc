@@ -123,7 +123,9 @@ TEST(TerrainSpec, SteppingStonesTopsAndYaw) {
   EXPECT_DOUBLE_EQ(t.height(0.97 + 0.105, 0.28 - 0.105), -0.24);
   // Floor below min_allowed_height: forbidden; stones: allowed but close to drop-offs.
   EXPECT_DOUBLE_EQ(t.cost(1.2, 0.0), 1.0);
-  EXPECT_GT(t.cost(0.97, 0.28), 0.5);
+  // A stone's centre is a good foothold; its rim (within 4 cm of the drop) is forbidden.
+  EXPECT_LT(t.cost(0.97, 0.28), 0.2);
+  EXPECT_DOUBLE_EQ(t.cost(1.58 + 0.11 - 0.04, 0.10), 1.0);
   EXPECT_DOUBLE_EQ(t.cost(0.0, 0.0), 0.0);
 }
 
@@ -140,9 +142,10 @@ TEST(TerrainSpec, Gap25HeightsAndCost) {
     EXPECT_DOUBLE_EQ(t.cost(x, 0.0), 1.0) << x;
     EXPECT_DOUBLE_EQ(t.cost(x, 0.2), 1.0) << x;
   }
-  // Far enough from the edge the cost falls back to 0 (window ±0.12).
+  // Far enough from the edge the cost falls back to 0 (window ±0.06, drop rule 6 cm).
   EXPECT_DOUBLE_EQ(t.cost(0.45, 0.0), 0.0);
-  EXPECT_GT(t.cost(0.52, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(t.cost(0.535, 0.0), 0.0);
+  EXPECT_GT(t.cost(0.545, 0.0), 0.0);
 }
 
 TEST(TerrainSpec, GapVariants) {
@@ -355,29 +358,40 @@ TEST(TerrainSpecCost, GridMatchesTheFeatureFunction) {
     std::mt19937 rng(7);
     std::uniform_int_distribution<int> ix(0, t.cost_grid_nx() - 1), iy(0, t.cost_grid_ny() - 1);
     for (int k = 0; k < 200; ++k) {
-      // A grid cell centre: the 13 × 13 window of exact heights, the feature, the cost.
+      // A grid cell centre: the window of exact heights, the feature, the cost.
       const double x = t.cost_grid_origin().x() + ix(rng) * TerrainSpec::kCostCellSize;
       const double y = t.cost_grid_origin().y() + iy(rng) * TerrainSpec::kCostCellSize;
       std::vector<double> window;
-      for (int j = -6; j <= 6; ++j)
-        for (int i = -6; i <= 6; ++i) window.push_back(t.height(x + 0.02 * i, y + 0.02 * j));
-      const double expected =
-          height_deviation_cell_cost(t.height(x, y), height_deviation(window), p);
+      const int hw = static_cast<int>(std::lround(p.window_half / 0.02));
+      for (int j = -hw; j <= hw; ++j)
+        for (int i = -hw; i <= hw; ++i) window.push_back(t.height(x + 0.02 * i, y + 0.02 * j));
+      double expected = height_deviation_cell_cost(t.height(x, y), height_deviation(window), p);
+      // The drop rule: a neighbour within 6 cm more than 10 cm higher or lower.
+      const DropParams drop;
+      for (int j = -3; j <= 3; ++j)
+        for (int i = -3; i <= 3; ++i) {
+          const double v = t.height(x + 0.02 * i, y + 0.02 * j);
+          if (std::isfinite(v) && std::isfinite(t.height(x, y)) &&
+              std::abs(v - t.height(x, y)) > drop.height)
+            expected = drop.max_cost;
+        }
       EXPECT_NEAR(t.cost(x, y), expected, 2e-5) << x << ", " << y;
     }
   }
 }
 
 TEST(TerrainSpecCost, RampsCostLittleAndGrowWithSlope) {
-  // A plane has a height deviation of tan(a) · mean|dx| over the window: small but not zero.
+  // A plane has a height deviation of tan(a) · mean|dx| over the window (0.034 m for ±0.06):
+  // below f_flat up to ~16°, small above, never large on the built-in ramps.
   double prev = -1.0;
   for (const char* name : {"ramp10", "ramp15", "ramp20"}) {
     const TerrainSpec t = TerrainSpec::load(name);
     const double c = t.cost(1.6, 0.0);
-    EXPECT_GT(c, prev);
+    EXPECT_GE(c, prev);
     EXPECT_LT(c, 0.5);
     prev = c;
   }
+  EXPECT_GT(prev, 0.0);  // the 20° ramp
 }
 
 TEST(Features, TableIBarrier) {

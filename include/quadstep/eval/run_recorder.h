@@ -32,6 +32,9 @@ struct RunMetrics {
   long torque_limit_violations = 0;
   long friction_cone_violations = 0;
   double max_torque_ratio = 0;     // max |τ| / τ_max measured
+  // Largest change of a measured joint torque from one physics step to the next (N·m per step):
+  // contact changes without torque jumps keep this small.
+  double max_torque_step = 0;
   double max_friction_ratio = 0;   // max |f_t| / (μ f_n) over loaded contacts
   long controller_failures = 0;
   double tick_median_us = 0, tick_max_us = 0, tick_p99_us = 0;
@@ -63,6 +66,7 @@ class RunRecorder {
   FootArray<bool> in_contact_{};
   FootArray<Vec3> anchor_{};
   FootArray<double> slid_{};
+  VecJ last_tau_ = VecJ::Zero();
 };
 
 // Writes metrics.json and log.csv into `dir` (created), each through a temporary name.

@@ -15,8 +15,8 @@
 //    points, not the voxel centre; where the neighbourhood is planar (σ < planar_curvature) the
 //    height is the PCA plane evaluated at the cell centre, which also removes the offset of a
 //    sloped surface inside one column.
-//  - height_deviation: the Table I feature, the mean |h - h̄| over a ±0.12 m window (the authors'
-//    IJRR window; terrain::height_deviation).
+//  - height_deviation: the Table I feature, the mean |h - h̄| over a ±0.06 m window
+//    (terrain::height_deviation; config/mapping.yaml says why not the authors' ±0.12).
 //  - cost_height_deviation, cost_slope: the piecewise log barrier of Sec. III-A with Table I.
 //  - cost_curvature: ours (the paper's curvature cost cannot be used, see CostParams).
 //  - cost: T = w^T T(x, y) (Sec. III-A), normalized to [0, 1] by clipping, and T_max where the
@@ -68,7 +68,7 @@ struct TerrainMapParams {
   double planar_curvature = 0.02;  // below this σ the height comes from the local plane
 
   struct CostParams {
-    // Table I rows; the window and min_allowed_height of the authors' IJRR terrain_map.yaml.
+    // Table I rows; min_allowed_height of the authors' IJRR terrain_map.yaml.
     terrain::HeightDeviationParams height_deviation{};
     terrain::FeatureCostParams slope = terrain::kSlopeTableI;
     // Curvature cost (ours). The paper's T_c uses thresholds ±6 and 9 for a signed curvature,

@@ -32,7 +32,10 @@ double feature_cost(double f, const FeatureCostParams& p);
 // min_allowed_height (an absolute world z; lower cells are forbidden footholds).
 struct HeightDeviationParams {
   FeatureCostParams cost = kHeightDeviationTableI;
-  double window_half = 0.12;  // [m] the window spans ±window_half in x and y
+  // [m] the window spans ±window_half in x and y. ±0.06 (12 cm): the authors' IJRR
+  // square_size 0.12 taken as the full width; as a half width (their node) the 24 cm window is
+  // wider than their own 22 cm stepping stones and forbids every stone.
+  double window_half = 0.06;
   double resolution = 0.02;   // [m] sample spacing inside the window
   double min_allowed_height = -std::numeric_limits<double>::infinity();
 };
@@ -60,5 +63,19 @@ double height_deviation_cell_cost(double cell_height, double deviation,
 // whole cells). Allocates nothing.
 void height_deviation_cost_layer(std::span<const float> heights, int nx, int ny, double cell_size,
                                  const HeightDeviationParams& p, std::span<float> cost);
+
+// The drop rule: a cell within `window` [m] (Chebyshev distance) of a known cell more than
+// `height` [m] higher or lower is a forbidden foothold (a gap edge, a riser, a stone's rim),
+// whatever its own window's deviation. height 0.10 = the authors' min_allowed_height below a 0
+// floor; window 0.06 = the paper's 4 cm foothold inaccuracy (Sec. III-A 1) plus a cell.
+struct DropParams {
+  double height = 0.10;
+  double window = 0.06;
+  double max_cost = 1.0;
+};
+// Raises `cost` to p.max_cost where the drop rule holds, on the same grid as
+// height_deviation_cost_layer. Allocates nothing.
+void drop_cost_layer(std::span<const float> heights, int nx, int ny, double cell_size,
+                     const DropParams& p, std::span<float> cost);
 
 }  // namespace quadstep::terrain
