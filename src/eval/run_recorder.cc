@@ -92,7 +92,9 @@ void RunRecorder::observe(const sim::StepSample& s) {
   }
   m_.torque_limit_violations += torque_violation ? 1 : 0;
   for (int a = 0; a < std::min(m->nu, kNumJoints); ++a) {
-    if (steps_ > 1) m_.max_torque_step = std::max(m_.max_torque_step, std::abs(d->actuator_force[a] - last_tau_[a]));
+    // From the third step: the first one goes from the unactuated initial state to the first
+    // command, which is not a jump the controller made.
+    if (steps_ > 2) m_.max_torque_step = std::max(m_.max_torque_step, std::abs(d->actuator_force[a] - last_tau_[a]));
     last_tau_[a] = d->actuator_force[a];
   }
 

@@ -195,6 +195,26 @@ TEST(WbcClosedLoop, CrawlsUpTheTenDegreeRamp) {
   RecordProperty("ramp10_max_foot_drift_m", std::to_string(r.metrics.max_foot_drift));
 }
 
+// Contact changes without torque jumps: the λ_max ramp before lift-off and after touch-down
+// halves the largest step-to-step torque change compared with switching contacts at once.
+TEST(WbcClosedLoop, LoadRampSmoothsContactChanges) {
+  auto crawl = [](const Config& cfg) {
+    ScenarioOptions opt = wbc_options("flat", 30.0);
+    opt.planner = "scripted";
+    opt.goal_x = 1.0;
+    Scenario sc(opt, cfg);
+    return sc.run().metrics;
+  };
+  Config cfg = Config::load_default();
+  const eval::RunMetrics ramped = crawl(cfg);
+  cfg.set("wbc.contact_ramp.time=0.001");
+  const eval::RunMetrics abrupt = crawl(cfg);
+  ASSERT_FALSE(ramped.fell);
+  EXPECT_LT(ramped.max_torque_step, 0.5 * abrupt.max_torque_step);
+  RecordProperty("torque_step_ramped_Nm", std::to_string(ramped.max_torque_step));
+  RecordProperty("torque_step_abrupt_Nm", std::to_string(abrupt.max_torque_step));
+}
+
 // (e, closed-loop part) The same controller at 1 kHz also walks.
 TEST(WbcClosedLoop, CrawlsAtOneKilohertz) {
   const Config cfg = Config::load_default();
