@@ -93,13 +93,3 @@ horizon:
   launch_duration: 1.0
   # Phases committed per optimization: paper Sec. IV-B1 / authors num_controls_ = 1.
   commit_phases: 1
-
-# Height-deviation window half-width of the costmap the coupled planner reads on exact
-# terrain, m (terrain::HeightDeviationParams::window_half; <= 0 keeps the terrain's own).
-# Ours, and why: the terrain's default is the authors' IJRR square_size 0.12 (a 24 cm window);
-# with it every cell of the 22 cm stepping stones costs 1.0 (the window always reaches the
-# forbidden floor), so no touch-down there could stay below the 0.8 boundary. The paper's
-# Sec. VI-A says the height deviation was estimated in a "2 cm × 2 cm window"; 0.06 (12 cm,
-# about the foot diameter plus the tracking error) keeps a 4 cm edge band forbidden on every
-# stone, platform and step.
-costmap_window_half: 0.06

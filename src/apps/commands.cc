@@ -75,7 +75,7 @@ void add_run(CLI::App& app) {
   cmd->add_option("--controller", opt.controller,
                   "wbc (whole-body QP controller) or stand (joint PD + gravity compensation placeholder)")
       ->capture_default_str();
-  cmd->add_option("--planner", opt.planner, "none (stand still) or scripted (crawl to --goal)")->capture_default_str();
+  cmd->add_option("--planner", opt.planner, "none (stand still), scripted (crawl to --goal) or coupled (CMA-ES planner, Sec. IV)")->capture_default_str();
   cmd->add_option("--duration", opt.duration, "Simulated seconds (upper bound)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -6,6 +6,7 @@
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/plan/motion_plan.h"
+#include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/sim/runner.h"
 
 namespace quadstep::eval {
@@ -43,11 +44,11 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
     throw_input_error("--controller", 0, "",
                       "unknown controller '" + opt.controller + "' (choose: stand, wbc)");
   }
-  if (opt.planner != "none" && opt.planner != "scripted")
+  if (opt.planner != "none" && opt.planner != "scripted" && opt.planner != "coupled")
     throw_input_error("--planner", 0, "",
-                      "unknown planner '" + opt.planner + "' (choose: none, scripted)");
-  if (opt.planner == "scripted" && opt.controller != "wbc")
-    throw_input_error("--planner", 0, "", "the scripted crawl needs --controller wbc");
+                      "unknown planner '" + opt.planner + "' (choose: none, scripted, coupled)");
+  if ((opt.planner == "scripted" || opt.planner == "coupled") && opt.controller != "wbc")
+    throw_input_error("--planner", 0, "", "the " + opt.planner + " planner needs --controller wbc");
 }
 
 Scenario::~Scenario() = default;
@@ -69,8 +70,18 @@ void Scenario::set_plan(plan::MotionPlan plan) {
 }
 
 ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& observer) {
+  // The coupled planner (Sec. IV-B) on a receding horizon: it replans from the predicted state
+  // while the committed phase executes, on the exact terrain (TerrainSpec).
+  std::unique_ptr<planners::coupled::CoupledReferenceSource> coupled;
+  if (!have_plan_ && opt_.planner == "coupled") {
+    const planners::CrawlStart s = crawl_start();
+    const auto params = planners::coupled::CoupledParams::from_config(cfg_, *model_);
+    const Vec2 goal(opt_.goal_x.value_or(terrain_.goal().x()), terrain_.goal().y());
+    coupled = std::make_unique<planners::coupled::CoupledReferenceSource>(
+        params, terrain_, planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet), goal);
+  }
   // The reference: a given plan, the scripted crawl to the goal, or (WBC) standing still.
-  if (!have_plan_ && opt_.controller == "wbc") {
+  if (!have_plan_ && !coupled && opt_.controller == "wbc") {
     const planners::ScriptedCrawl crawl(planners::CrawlParams::from_config(cfg_));
     if (opt_.planner == "scripted") {
       const double goal = opt_.goal_x.value_or(terrain_.goal().x());
@@ -82,8 +93,9 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   }
   HoldReference hold;
   sim::PlanReference from_plan(plan_);
-  sim::ReferenceSource& chosen =
-      have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan) : hold;
+  sim::ReferenceSource& chosen = coupled     ? static_cast<sim::ReferenceSource&>(*coupled)
+                                 : have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan)
+                                              : hold;
   sim::ReferenceSource& source = wrap_ ? wrap_(chosen) : chosen;
 
   sim::RunOptions run;

@@ -212,6 +212,7 @@ void CmaEs::configure(int lambda) {
   // Lazy eigendecomposition: every 1/((c1 + cμ)·n·10) generations (tutorial, B.2), so its
   // O(n³) cost amortizes to O(n²) per sample.
   eigen_gap_ = std::max(1L, static_cast<long>(std::floor(1.0 / ((c_1_ + c_mu_) * n * 10.0))));
+  eigen_gap_ = std::max(eigen_gap_, opt_.min_eigen_gap);
 }
 
 void CmaEs::reset_run(const Eigen::Ref<const VecX>& mean_scaled) {

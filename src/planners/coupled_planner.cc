@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "quadstep/robot/robot_model.h"
-#include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::planners::coupled {
 namespace {
@@ -134,19 +133,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.max_course_time = cfg.get_positive(h + "max_course_time");
   p.commit_phases = std::max(1, cfg.get<int>(h + "commit_phases"));
   p.launch_duration = cfg.get_positive(h + "launch_duration");
-  p.costmap_window_half = cfg.get<double>("coupled.costmap_window_half");
   return p;
-}
-
-terrain::TerrainSpec planner_costmap(const terrain::TerrainSpec& terrain,
-                                     const CoupledParams& params) {
-  terrain::TerrainSpec t = terrain;
-  if (params.costmap_window_half > 0.0) {
-    terrain::HeightDeviationParams hd = t.cost_params();
-    hd.window_half = params.costmap_window_half;
-    t.set_cost_params(hd);
-  }
-  return t;
 }
 
 PreviewStart preview_start(double t, const Vec3& com, const Vec3& rpy,

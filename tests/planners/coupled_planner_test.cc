@@ -58,7 +58,7 @@ CourseReport plan_course(const std::string& name, RecedingPlanner** out = nullpt
   static std::vector<std::unique_ptr<terrain::TerrainSpec>> keep;
   static std::vector<std::unique_ptr<RecedingPlanner>> keep_planners;
   const terrain::TerrainSpec raw = terrain::TerrainSpec::load(name);
-  keep.push_back(std::make_unique<terrain::TerrainSpec>(planner_costmap(raw, params())));
+  keep.push_back(std::make_unique<terrain::TerrainSpec>(raw));
   const terrain::TerrainSpec& t = *keep.back();
   keep_planners.push_back(std::make_unique<RecedingPlanner>(params(), t, standing(t), t.goal()));
   RecedingPlanner& rp = *keep_planners.back();
@@ -101,7 +101,7 @@ TEST(CoupledPlanner, CopViolationIsNeverFeasible) {
 
 TEST(CoupledPlanner, TerrainBoundaryAtEightyPercent) {
   // A foothold in the gap costs 1 > 0.8: a violation of the terrain soft constraint.
-  const terrain::TerrainSpec gap = planner_costmap(terrain::TerrainSpec::load("gap25"), params());
+  const terrain::TerrainSpec gap = terrain::TerrainSpec::load("gap25");
   PreviewProblem prob(params().preview, params().cost, gap);
   PreviewStart s = standing(gap, Vec2(0.3, 0.0));
   prob.set_start(s);

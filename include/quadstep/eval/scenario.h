@@ -21,7 +21,7 @@ namespace quadstep::eval {
 struct ScenarioOptions {
   std::string terrain = "flat";      // built-in name or YAML path
   std::string controller = "stand";  // stand | wbc
-  std::string planner = "none";      // none (stand still) | scripted (crawl to the goal)
+  std::string planner = "none";  // none (stand still) | scripted (crawl) | coupled (Sec. IV)
   double duration = 5.0;             // s, upper bound of simulated time
   std::optional<double> goal_x;      // m, world x the planner walks to (default: terrain goal)
   std::optional<double> control_rate_hz;  // default: sim.control_rate_hz

@@ -65,6 +65,10 @@ struct CmaEsOptions {
   double sigma_tolerance = 1e-12;
   // Condition number of C above which the run stops (Hansen's ConditionCov).
   double condition_limit = 1e14;
+  // Smallest number of generations between eigendecompositions of C (0 = Hansen's lazy rule
+  // alone, tutorial B.2). A larger gap trades adaptation speed of the sampling for O(n³) work
+  // (a short warm-started run with a small λ spends most of its time there).
+  long min_eigen_gap = 0;
 
   // IPOP: on a run-local stop (TolFun, TolX, condition), restart with λ multiplied by
   // restart_lambda_factor, up to max_restarts times. A restart's mean is uniform in the box when

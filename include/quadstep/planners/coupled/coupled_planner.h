@@ -19,10 +19,6 @@
 #include "quadstep/planners/preview/preview_model.h"
 #include "quadstep/terrain/terrain_model.h"
 
-namespace quadstep::terrain {
-class TerrainSpec;
-}
-
 namespace quadstep::planners::coupled {
 
 using preview::PreviewParams;
@@ -129,18 +125,9 @@ struct CoupledParams {
   double max_course_time = 120;  // s of planned time before giving up
   int commit_phases = 1;         // phases committed per optimization (receding horizon)
   double launch_duration = 1.0;  // four-foot launch phase from rest, s
-  // Height-deviation window of the costmap the planner uses on exact terrain (see
-  // planner_costmap), m; <= 0 keeps the terrain's own.
-  double costmap_window_half = 0.0;
-
   // config/coupled.yaml and the robot's kinematic data (updates `model` at its default posture).
   static CoupledParams from_config(const Config& cfg, robot::RobotModel& model);
 };
-
-// The exact terrain with the planner's costmap window (coupled.costmap_window_half), see
-// config/coupled.yaml for why.
-terrain::TerrainSpec planner_costmap(const terrain::TerrainSpec& terrain,
-                                     const CoupledParams& params);
 
 struct CycleResult {
   VecX x;

@@ -1,0 +1,146 @@
+// The coupled planner (Sec. IV) and the whole-body controller (Sec. V) in closed loop in MuJoCo:
+// the receding horizon replans every phase from its predicted state while the WBC tracks the
+// committed plan. Every figure is measured from the simulation: speed from the simulated CoM,
+// footholds and their terrain cost from each foot's first contact (MuJoCo's contacts), not from
+// what the planner believes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "quadstep/eval/scenario.h"
+#include "quadstep/planners/coupled/coupled_planner.h"
+#include "quadstep/sim/runner.h"
+
+namespace quadstep {
+namespace {
+
+using eval::Scenario;
+using eval::ScenarioOptions;
+
+struct ExecutedTouchdown {
+  double t = 0;
+  Foot foot = Foot::LF;
+  Vec3 pos = Vec3::Zero();
+  double cost = 0;
+};
+
+struct CourseRun {
+  bool fell = true;
+  std::string stop_reason;
+  bool planner_reached = false;
+  double x_end = 0, goal_x = 0, average_speed = 0, max_td_cost = 0;
+  double plan_median_ms = 0, plan_max_ms = 0;
+  std::vector<ExecutedTouchdown> touchdowns;
+  // Executed CoM x at each touch-down (for the steady speed).
+  std::vector<double> com_x_at_td;
+  eval::RunMetrics metrics;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// One closed-loop course: coupled planner + WBC to `goal_x` (default: the terrain's goal).
+CourseRun run_course(const std::string& terrain, double duration,
+                     std::optional<double> goal_x = std::nullopt) {
+  const Config cfg = Config::load_default();
+  ScenarioOptions o;
+  o.terrain = terrain;
+  o.controller = "wbc";
+  o.planner = "coupled";
+  o.duration = duration;
+  o.goal_x = goal_x;
+  o.log = false;
+  Scenario sc(o, cfg);
+  // The scenario builds the planner's reference source; keep a handle for its reports.
+  const planners::coupled::CoupledReferenceSource* coupled = nullptr;
+  sc.set_source_wrapper([&](plan::ReferenceSource& s) -> plan::ReferenceSource& {
+    coupled = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
+    return s;
+  });
+  CourseRun out;
+  out.goal_x = goal_x.value_or(sc.terrain().goal().x());
+  FootArray<bool> was_in_contact{true, true, true, true};
+  const terrain::TerrainSpec& t = sc.terrain();
+  const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
+    // A touch-down: a foot's first contact after it was in the air.
+    for (Foot f : kFeet) {
+      const bool c = s.world.foot_contacts()[idx(f)].active;
+      if (c && !was_in_contact[idx(f)]) {
+        const Vec3 p = s.world.foot_position(f);
+        out.touchdowns.push_back({s.state.t, f, p, t.cost(p.x(), p.y())});
+        out.com_x_at_td.push_back(s.world.com_position().x());
+      }
+      was_in_contact[idx(f)] = c;
+    }
+  });
+  out.metrics = r.metrics;
+  out.fell = r.metrics.fell;
+  out.stop_reason = r.metrics.stop_reason;
+  out.x_end = sc.world().com_position().x();
+  out.average_speed = r.metrics.average_speed;
+  for (const auto& td : out.touchdowns) out.max_td_cost = std::max(out.max_td_cost, td.cost);
+  if (coupled) {
+    const auto& rp = coupled->planner();
+    out.planner_reached = rp.reached_goal();
+    out.plan_median_ms = 1e3 * median(rp.cycle_seconds());
+    for (double s : rp.cycle_seconds()) out.plan_max_ms = std::max(out.plan_max_ms, 1e3 * s);
+  }
+  std::printf(
+      "%-16s fell=%d (%s) planner_reached=%d x_end=%.3f goal=%.2f footholds=%zu avg_speed=%.3f "
+      "m/s max_td_cost=%.2f plan median %.1f ms max %.1f ms sim %.1f s wall %.1f s\n",
+      terrain.c_str(), out.fell, out.stop_reason.c_str(), out.planner_reached, out.x_end,
+      out.goal_x, out.touchdowns.size(), out.average_speed, out.max_td_cost, out.plan_median_ms,
+      out.plan_max_ms, r.metrics.sim_time, r.metrics.wall_time);
+  return out;
+}
+
+// The bar of every course: at the goal (within 10 cm), standing, no touch-down on an edge or in
+// a gap (the exact terrain cost at every executed first contact below the 0.8 boundary).
+void expect_course(const CourseRun& r, const std::string& name) {
+  EXPECT_FALSE(r.fell) << name << ": " << r.stop_reason;
+  EXPECT_TRUE(r.planner_reached) << name;
+  EXPECT_GT(r.x_end, r.goal_x - 0.1) << name;
+  EXPECT_LT(r.max_td_cost, 0.8) << name;
+  EXPECT_GT(r.touchdowns.size(), 4u) << name;
+  EXPECT_EQ(r.metrics.controller_failures, 0) << name;
+  ::testing::Test::RecordProperty(name + "_footholds", std::to_string(r.touchdowns.size()));
+  ::testing::Test::RecordProperty(name + "_average_speed_mps", std::to_string(r.average_speed));
+  ::testing::Test::RecordProperty(name + "_max_touchdown_cost", std::to_string(r.max_td_cost));
+  ::testing::Test::RecordProperty(name + "_plan_median_ms", std::to_string(r.plan_median_ms));
+  ::testing::Test::RecordProperty(name + "_plan_max_ms", std::to_string(r.plan_max_ms));
+}
+
+// Flat ground: the commanded 10 cm/s ± 10 %, measured on the simulated CoM over the walking part
+// (from the 4th executed touch-down to the 4th last: no launch, no stop).
+TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
+  const CourseRun r = run_course("flat", 40.0, 2.0);
+  expect_course(r, "flat");
+  ASSERT_GT(r.touchdowns.size(), 10u);
+  const size_t a = 3, b = r.touchdowns.size() - 4;
+  const double v = (r.com_x_at_td[b] - r.com_x_at_td[a]) / (r.touchdowns[b].t - r.touchdowns[a].t);
+  std::printf("flat steady speed %.4f m/s\n", v);
+  EXPECT_NEAR(v, 0.1, 0.01);
+  RecordProperty("flat_steady_speed_mps", std::to_string(v));
+}
+
+TEST(CoupledClosedLoop, CrossesTheTwentyFiveCentimetreGap) {
+  expect_course(run_course("gap25", 40.0), "gap25");
+}
+
+TEST(CoupledClosedLoop, CrossesTheSteppingStones) {
+  expect_course(run_course("stepping_stones", 40.0), "stepping_stones");
+}
+
+TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 45.0), "pallet"); }
+
+// Stairs up: to the middle of the 0.42 m top (x 1.76..2.72), all four feet on it.
+TEST(CoupledClosedLoop, ClimbsTheStairs) { expect_course(run_course("stairs", 40.0, 2.24), "stairs"); }
+
+}  // namespace
+}  // namespace quadstep
