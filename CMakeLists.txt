@@ -37,6 +37,8 @@ set(QUADSTEP_SOURCE_DIR_DEFINE QUADSTEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 enable_testing()
 include(GoogleTest)
+# Shared test helpers (the allocation counter), linked into every test binary.
+file(GLOB TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/support/*.cc)
 
 # One library per module: src/<name>/*.cc, public headers in include/quadstep/<name>/,
 # tests in tests/<name>/*_test.cc (one test binary per module). A module without sources yet
@@ -62,7 +64,7 @@ function(quadstep_module name)
   target_link_libraries(quadstep_${name} PUBLIC ${deps})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${name}/*_test.cc)
   if(tests)
-    add_executable(${name}_tests ${tests})
+    add_executable(${name}_tests ${tests} ${TEST_SUPPORT_SOURCES})
     target_include_directories(${name}_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_link_libraries(${name}_tests PRIVATE quadstep_${name} ${M_TEST_DEPS} GTest::gtest_main)
     gtest_discover_tests(${name}_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

@@ -5,25 +5,14 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 
 #include "quadstep/core/config.h"
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/terrain/terrain_spec.h"
 
-// Counts heap allocations, to prove update() allocates nothing.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/alloc_counter.h"
 
 namespace quadstep::control {
 namespace {
@@ -219,14 +208,15 @@ TEST(Wbc, UpdateAllocatesNothing) {
   WholeBodyController wbc(fx.model, terrain, WbcParams::from_config(fx.cfg), 0.004);
   plan::Reference ref = fx.ref;
   wbc.update(fx.state, ref);  // warm up
-  const long before = g_allocations.load();
+  // Eigen's heap allocations go through malloc: counted here unless a sanitizer owns malloc.
+  const quadstep::testing::AllocationCounter allocations;
   for (int k = 0; k < 10; ++k) {
     ref.in_contact = {true, true, true, k % 2 == 0};
     wbc.update(fx.state, ref);
     VecJ tau;
     wbc.torques(fx.state, tau);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations.count(), 0);
 }
 
 }  // namespace

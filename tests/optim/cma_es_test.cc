@@ -9,75 +9,7 @@
 #include <new>
 #include <numbers>
 
-// --- Allocation counting. ---
-// Every operator new in this binary is counted. Eigen allocates with malloc, not new, so in
-// builds without sanitizers malloc/calloc/realloc are interposed too (forwarding to glibc's
-// __libc_* entry points). The definitions are weak: another test file of this binary
-// (qp_solver_test.cc) interposes malloc for its own counter, and then its definition wins; the
-// test falls back to operator new plus glibc's in-use byte count (mallinfo2) in that case.
-// Under ASan the sanitizer owns malloc and only operator new is counted.
-#include <malloc.h>
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void count_allocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t n, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-__attribute__((weak)) void* malloc(std::size_t size) {
-  count_allocation();
-  return __libc_malloc(size);
-}
-__attribute__((weak)) void* calloc(std::size_t n, std::size_t size) {
-  count_allocation();
-  return __libc_calloc(n, size);
-}
-__attribute__((weak)) void* realloc(void* p, std::size_t size) {
-  count_allocation();
-  return __libc_realloc(p, size);
-}
-}
-#endif
-
-__attribute__((weak)) void* operator new(std::size_t size) {
-  count_allocation();
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((weak)) void* operator new[](std::size_t size) {
-  count_allocation();
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((weak)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((weak)) void operator delete[](void* p) noexcept { std::free(p); }
-__attribute__((weak)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-__attribute__((weak)) void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
-namespace {
-// Whether malloc calls reach this file's counter (see above).
-bool malloc_is_counted() {
-  void* (*volatile alloc)(std::size_t) = &std::malloc;
-  g_allocations = 0;
-  g_counting = true;
-  void* p = alloc(64);
-  g_counting = false;
-  std::free(p);
-  return g_allocations.load() > 0;
-}
-// Bytes glibc has handed out and not taken back (0 under ASan).
-std::size_t heap_in_use() {
-  const struct mallinfo2 mi = mallinfo2();
-  return mi.uordblks + mi.hblkhd;
-}
-}  // namespace
+#include "support/alloc_counter.h"
 
 namespace quadstep::optim {
 namespace {
@@ -390,22 +322,17 @@ TEST(CmaEs, RejectsBadOptions) {
 
 // --- No allocation inside a generation. ---
 
-long allocations_in_steps(CmaEs& es, Objective& obj, int steps, std::size_t* heap_delta) {
-  const std::size_t heap0 = heap_in_use();
-  g_allocations = 0;
-  g_counting = true;
+long allocations_in_steps(CmaEs& es, Objective& obj, int steps) {
+  const quadstep::testing::AllocationCounter allocations;
   for (int g = 0; g < steps; ++g) es.step(obj);
-  g_counting = false;
-  *heap_delta = heap_in_use() - heap0;
-  return g_allocations.load();
+  return allocations.count();
 }
 
 TEST(CmaEs, StepDoesNotAllocate) {
   // The coupled planner's size (n = 26) with the default λ and the authors' λ = 1850, bounded
   // (penalty path) and unbounded; the eigendecomposition runs inside the counted steps.
-  const bool counts_malloc = malloc_is_counted();
   std::printf("[ cma-es   ] allocation counter sees %s\n",
-              counts_malloc ? "malloc and operator new" : "operator new (+ heap bytes in use)");
+              quadstep::testing::counts_malloc() ? "malloc and operator new" : "operator new");
   const int n = 26;
   auto quad = [](const Eigen::Ref<const VecX>& x) { return ellipsoid(x) + x.sum(); };
   FunctionObjective<decltype(quad)> obj(quad);
@@ -422,17 +349,13 @@ TEST(CmaEs, StepDoesNotAllocate) {
       es.start(VecX::Constant(n, 0.1));
       es.step(obj);  // warm-up generation
       const int steps = lambda > 0 ? 3 : 40;
-      std::size_t heap_delta = 0;
-      EXPECT_EQ(allocations_in_steps(es, obj, steps, &heap_delta), 0)
+      EXPECT_EQ(allocations_in_steps(es, obj, steps), 0)
           << "lambda " << es.lambda() << " bounded " << bounded;
-      EXPECT_EQ(heap_delta, 0u);
       // A new warm-started solve reuses the buffers.
       const VecX warm = VecX::Constant(n, 0.2);
-      g_allocations = 0;
-      g_counting = true;
+      const quadstep::testing::AllocationCounter allocations;
       es.start(warm);
-      g_counting = false;
-      EXPECT_EQ(g_allocations.load(), 0);
+      EXPECT_EQ(allocations.count(), 0);
     }
   }
 }

@@ -1,15 +1,5 @@
 // QpSolver against ALGLIB's dense IPM (the oracle), against closed forms, and against the KKT
 // conditions checked independently of either solver.
-// No-allocation check: another test of this binary already interposes malloc (a binary holds
-// one malloc), so this one uses Eigen's runtime guard instead. The guard must be compiled into
-// the code it watches, so the solver's source is compiled here with it, and a failed Eigen
-// assertion is counted instead of ignored (Release defines NDEBUG). The library's copy of the
-// solver is then never linked: every QpSolver symbol is already defined here.
-#define EIGEN_RUNTIME_NO_MALLOC
-#define eigen_assert(x) ((x) ? (void)0 : ::qp_test_eigen_assert_failed(#x, __FILE__, __LINE__))
-void qp_test_eigen_assert_failed(const char* expr, const char* file, int line);
-#include "../../src/optim/qp_solver.cc"
-
 #include <gtest/gtest.h>
 #include <libalglib/optimization.h>
 
@@ -24,23 +14,12 @@ void qp_test_eigen_assert_failed(const char* expr, const char* file, int line);
 #include <vector>
 
 #include "quadstep/optim/qp_solver.h"
-
-namespace {
-std::atomic<long> g_eigen_mallocs{0};
-}  // namespace
-
-// Heap allocations while Eigen forbids them are counted; any other failed assertion is a bug.
-void qp_test_eigen_assert_failed(const char* expr, const char* file, int line) {
-  if (std::strstr(expr, "heap allocation is forbidden") != nullptr) {
-    g_eigen_mallocs.fetch_add(1);
-    return;
-  }
-  std::fprintf(stderr, "%s:%d: Eigen assertion failed: %s\n", file, line, expr);
-  std::abort();
-}
+#include "support/alloc_counter.h"
 
 namespace quadstep::optim {
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kNumRandomProblems = 250;
@@ -658,20 +637,20 @@ TEST(QpSolver, SolveAllocatesNothing) {
   nan.H(0, 0) = std::numeric_limits<double>::quiet_NaN();
   problems.push_back(nan);
   // Eigen::Ref binds to a MatX without copying, so passing the arguments costs nothing either.
-  g_eigen_mallocs = 0;
-  Eigen::internal::set_is_malloc_allowed(false);
+  // Eigen allocates through malloc, which the counter sees unless a sanitizer owns malloc.
+  const quadstep::testing::AllocationCounter allocations;
   for (int round = 0; round < 3; ++round) {
     for (const Qp& p : problems) solve(solver, p);
     solver.reset_warm_start();
   }
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(g_eigen_mallocs.load(), 0);
-  // The guard itself works: a dynamic vector allocation is seen.
-  Eigen::internal::set_is_malloc_allowed(false);
-  VecX probe = VecX::Zero(100);
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_GT(g_eigen_mallocs.load(), 0);
-  EXPECT_EQ(probe.size(), 100);
+  EXPECT_EQ(allocations.count(), 0);
+  if (quadstep::testing::counts_malloc()) {
+    // The counter itself works: a dynamic Eigen vector is seen.
+    const quadstep::testing::AllocationCounter probe_count;
+    VecX probe = VecX::Zero(100);
+    EXPECT_GT(probe_count.count(), 0);
+    EXPECT_EQ(probe.size(), 100);
+  }
 }
 
 }  // namespace

@@ -9,25 +9,7 @@
 #include "quadstep/plan/motion_plan.h"
 #include "quadstep/plan/trajectory.h"
 
-// Counts global heap allocations, so a test can assert that sample() allocates nothing.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/alloc_counter.h"
 
 namespace quadstep::plan {
 namespace {
@@ -264,9 +246,9 @@ TEST(MotionPlan, TrimKeepsTouchdownHistoryAndShiftMovesTimes) {
 TEST(MotionPlan, SampleAllocatesNothing) {
   const MotionPlan plan = make_plan();
   Reference r;
-  const long before = g_allocations.load();
+  const quadstep::testing::AllocationCounter allocations;
   for (double t = 0.5; t < 3.0; t += 0.001) plan.sample(t, r);
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(allocations.count(), 0);
 }
 
 }  // namespace

@@ -11,19 +11,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/core/paths.h"
 
-// Global allocation counter: update() must not allocate (constant model, preallocated
-// workspace). Only the plain forms are replaced; the array forms forward to them.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/alloc_counter.h"
 
 namespace quadstep::robot {
 namespace {
@@ -334,17 +322,19 @@ TEST(RobotModel, UpdateDoesNotAllocate) {
   std::mt19937 rng(9);
   const State s = random_state(rng, rm);
   rm.update(s.q, s.v);
-  // The counter sees allocations at all (otherwise the check below would be vacuous).
-  const long probe = g_allocations.load();
-  delete new VecX(3);
-  ASSERT_GT(g_allocations.load(), probe);
-  const long before = g_allocations.load();
+  {
+    // The counter sees allocations at all (otherwise the check below would be vacuous).
+    const quadstep::testing::AllocationCounter probe;
+    int* volatile p = new int(3);  // volatile: the allocation cannot be elided
+    delete p;
+    ASSERT_GT(probe.count(), 0);
+  }
+  const quadstep::testing::AllocationCounter allocations;
   for (int i = 0; i < 100; ++i) rm.update(s.q, s.v);
   Vec3 q = rm.default_posture().head<3>();
   bool ok = rm.leg_ik(Foot::LF, rm.default_foot_in_base(Foot::LF), q);
-  const long after = g_allocations.load();
   EXPECT_TRUE(ok);
-  EXPECT_EQ(after - before, 0);
+  EXPECT_EQ(allocations.count(), 0);
 }
 
 TEST(RobotModel, TrunkMassScale) {
