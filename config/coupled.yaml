@@ -71,6 +71,11 @@ solver:
   max_generations_retry: 400  # ours (retry, over its IPOP restarts)
   retry_restarts: 2         # ours: IPOP restarts of the retry (the authors' max_restarts 10)
   seed: 1
+  # Generations between eigendecompositions of C (optim::CmaEsOptions::min_eigen_gap; 0 =
+  # Hansen's lazy rule, every generation at n = 26, λ = 24). Ours: one decomposition costs far
+  # more than a generation's 24 cost evaluations (~1 µs each); 8 takes the flat-ground cycle
+  # median from 19 to 7 ms with the same feasibility (tests/planners/coupled_planner_test.cc).
+  min_eigen_gap: 8
 
 horizon:
   # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds

@@ -24,6 +24,7 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold) {
   o.f_tolerance = 1e-9;
   o.max_restarts = cold ? p.solver.retry_restarts : 0;
   o.preallocate_restarts = true;
+  o.min_eigen_gap = p.solver.min_eigen_gap;
   return o;
 }
 
@@ -123,6 +124,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.max_generations_retry = cfg.get<long>(s + "max_generations_retry");
   p.solver.retry_restarts = cfg.get<int>(s + "retry_restarts");
   p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
+  p.solver.min_eigen_gap = cfg.get<long>(s + "min_eigen_gap");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");

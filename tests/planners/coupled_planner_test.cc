@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"

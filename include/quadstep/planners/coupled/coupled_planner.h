@@ -109,6 +109,7 @@ struct SolverParams {
   long max_generations = 120;
   long max_generations_retry = 400;
   int retry_restarts = 2;  // IPOP restarts of the retry
+  long min_eigen_gap = 0;  // generations between eigendecompositions of C (0 = Hansen's rule)
   std::uint64_t seed = 1;
 };
 
