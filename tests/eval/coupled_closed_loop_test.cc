@@ -67,7 +67,13 @@ CourseRun run_course(const std::string& terrain, double duration,
   out.goal_x = goal_x.value_or(sc.terrain().goal().x());
   FootArray<bool> was_in_contact{true, true, true, true};
   const terrain::TerrainSpec& t = sc.terrain();
+  std::vector<double> cycle_seconds;
   const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
+    // The source lives inside run(): copy its reports while it does.
+    if (coupled && coupled->planner().cycle_seconds().size() != cycle_seconds.size()) {
+      cycle_seconds = coupled->planner().cycle_seconds();
+    }
+    if (coupled) out.planner_reached = coupled->planner().reached_goal();
     // A touch-down: a foot's first contact after it was in the air.
     for (Foot f : kFeet) {
       const bool c = s.world.foot_contacts()[idx(f)].active;
@@ -85,12 +91,8 @@ CourseRun run_course(const std::string& terrain, double duration,
   out.x_end = sc.world().com_position().x();
   out.average_speed = r.metrics.average_speed;
   for (const auto& td : out.touchdowns) out.max_td_cost = std::max(out.max_td_cost, td.cost);
-  if (coupled) {
-    const auto& rp = coupled->planner();
-    out.planner_reached = rp.reached_goal();
-    out.plan_median_ms = 1e3 * median(rp.cycle_seconds());
-    for (double s : rp.cycle_seconds()) out.plan_max_ms = std::max(out.plan_max_ms, 1e3 * s);
-  }
+  out.plan_median_ms = 1e3 * median(cycle_seconds);
+  for (double s : cycle_seconds) out.plan_max_ms = std::max(out.plan_max_ms, 1e3 * s);
   std::printf(
       "%-16s fell=%d (%s) planner_reached=%d x_end=%.3f goal=%.2f footholds=%zu avg_speed=%.3f "
       "m/s max_td_cost=%.2f plan median %.1f ms max %.1f ms sim %.1f s wall %.1f s\n",

@@ -1,0 +1,115 @@
+// The coupled planner's hot paths (Sec. IV-B): one cost evaluation of the PreviewProblem (the
+// cost (9)-(14) of a 26-variable decision vector), one cycle (6 phases) of CMA-ES from a
+// walking state, and a whole course planned on exact terrain (plan only). Targets: one cycle
+// median <= 20 ms, a whole course <= 1 s; cost evaluations per second reported.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "quadstep/core/config.h"
+#include "quadstep/core/paths.h"
+#include "quadstep/planners/coupled/coupled_planner.h"
+#include "quadstep/robot/robot_model.h"
+#include "quadstep/terrain/terrain_spec.h"
+
+namespace {
+
+using namespace quadstep;
+using namespace quadstep::planners::coupled;
+
+const CoupledParams& params() {
+  static robot::RobotModel model(data_path("models/hyq/hyq.xml").string());
+  static const CoupledParams p = CoupledParams::from_config(Config::load_default(), model);
+  return p;
+}
+
+// Standing at the origin, feet in the stance frame on the terrain.
+PreviewStart standing(const terrain::TerrainModel& t) {
+  const auto& p = params().preview;
+  FootArray<Vec3> feet;
+  for (Foot f : kFeet) {
+    const Vec2 xy = p.stance[idx(f)];
+    feet[idx(f)] = Vec3(xy.x(), xy.y(), t.height(xy.x(), xy.y()) + p.foot_radius);
+  }
+  return preview_start(0.0, Vec3(0.0, 0.0, t.height(0, 0) + p.body_height), Vec3::Zero(), feet);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// One evaluation of (9): rollout of the 6 cart-table phases (3) and every cost and constraint.
+void BM_CostEvaluation(benchmark::State& state) {
+  const auto t = terrain::TerrainSpec::load("stepping_stones");
+  PreviewProblem prob(params().preview, params().cost, t);
+  prob.set_start(standing(t));
+  prob.set_command(Vec2(0.1, 0.0));
+  VecX x = params().preview.nominal();
+  double sum = 0;
+  for (auto _ : state) {
+    x[0] += 1e-9;
+    sum += prob.evaluate(x);
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["evals_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CostEvaluation);
+
+// One cycle (6 phases) of CMA-ES, warm and (when infeasible) the cold retry, from the states a
+// receding-horizon walk on flat ground visits (the first 20 replans after the launch).
+void BM_OneCycle(benchmark::State& state) {
+  const auto t = terrain::TerrainSpec::load("flat");
+  RecedingPlanner walk(params(), t, standing(t), Vec2(2.5, 0.0));
+  std::vector<PreviewStart> starts;
+  for (int i = 0; i < 21 && walk.step(); ++i)
+    if (i > 0) starts.push_back(walk.predicted());
+  CoupledPlanner planner(params(), t);
+  std::vector<double> ms;
+  long evals = 0;
+  double seconds = 0;
+  size_t k = 0;
+  VecX x0 = params().preview.nominal();
+  for (auto _ : state) {
+    const CycleResult r = planner.optimize(starts[k++ % starts.size()], Vec2(0.1, 0.0), x0);
+    ms.push_back(1e3 * r.seconds);
+    evals += r.evaluations;
+    seconds += r.seconds;
+    x0 = r.x;
+  }
+  state.counters["median_ms"] = median(ms);
+  state.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
+  state.counters["evals_per_cycle"] = static_cast<double>(evals) / ms.size();
+  state.counters["evals_per_s_in_cmaes"] = evals / seconds;
+}
+BENCHMARK(BM_OneCycle)->Unit(benchmark::kMillisecond)->Iterations(60);
+
+// A whole course, plan only, on exact terrain: every cycle to the goal and the stop.
+void BM_WholeCourse(benchmark::State& state, const char* name) {
+  const auto t = terrain::TerrainSpec::load(name);
+  std::vector<double> cycle_ms;
+  bool reached = false;
+  for (auto _ : state) {
+    RecedingPlanner rp(params(), t, standing(t), t.goal());
+    rp.plan_all();
+    reached = rp.reached_goal();
+    for (double s : rp.cycle_seconds()) cycle_ms.push_back(1e3 * s);
+  }
+  state.counters["reached"] = reached ? 1 : 0;
+  state.counters["cycle_median_ms"] = median(cycle_ms);
+  state.counters["cycle_max_ms"] = *std::max_element(cycle_ms.begin(), cycle_ms.end());
+}
+BENCHMARK_CAPTURE(BM_WholeCourse, flat, "flat")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, gap25, "gap25")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, stepping_stones, "stepping_stones")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, pallet, "pallet")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, stairs, "stairs")->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
