@@ -8,7 +8,9 @@
 
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
+#include "quadstep/eval/run_pictures.h"
 #include "quadstep/eval/scenario.h"
+#include "quadstep/sim/renderer.h"
 #include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::apps {
@@ -85,15 +87,45 @@ void add_run(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", out_dir, "Output folder for metrics.json and log.csv")->required();
   common.add_to(cmd);
+  static double frames_period = 0.0;
+  static bool no_pictures = false;
+  cmd->add_option("--frames", frames_period,
+                  "Render a frame of the robot every this many simulated seconds into OUT/frames "
+                  "(needs a display, e.g. xvfb-run; skipped with a message otherwise)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-pictures", no_pictures,
+                "Skip tracking.png, torques.png and top_view.png");
   cmd->callback([] {
     const Config cfg = common.load();
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
     if (wbc_rate > 0) opt.control_rate_hz = wbc_rate;
     if (std::isfinite(goal)) opt.goal_x = goal;
-    const eval::ScenarioResult r = eval::run_scenario(opt, cfg);
+    eval::Scenario scenario(opt, cfg);
+    // Rendered frames, when a display is there.
+    std::unique_ptr<sim::Renderer> renderer;
+    std::unique_ptr<sim::FrameWriter> frames;
+    if (frames_period > 0) {
+      renderer = std::make_unique<sim::Renderer>(scenario.world().model());
+      if (renderer->available()) {
+        frames = std::make_unique<sim::FrameWriter>(
+            *renderer, std::filesystem::path(out_dir) / "frames", frames_period);
+      } else {
+        std::printf("frames skipped: %s\n", renderer->unavailable_reason().c_str());
+      }
+    }
+    const eval::ScenarioResult r = scenario.run([&](const sim::StepSample& s) {
+      if (frames) frames->maybe_write(s.world.data());
+    });
     eval::write_run_outputs(out_dir, r.metrics, r.csv);
     print_metrics_line(r.metrics);
-    std::printf("wrote %s/metrics.json and log.csv\n", out_dir.c_str());
+    std::printf("wrote %s/metrics.json and log.csv", out_dir.c_str());
+    if (!no_pictures && !r.csv.empty()) {
+      eval::write_run_pictures(out_dir, r.csv, scenario.terrain(),
+                               scenario.model().torque_limit().maxCoeff());
+      std::printf(", tracking.png, torques.png, top_view.png");
+    }
+    if (frames) std::printf(", %d frames in frames/", frames->frames_written());
+    std::printf("\n");
     // A run whose robot fell is a failed run: exit code 3 (bad input is 2).
     g_exit_code = r.metrics.fell ? 3 : 0;
   });
@@ -175,6 +207,7 @@ void register_commands(CLI::App& app) {
   add_terrains(app);
   add_demo(app);
   add_map_command(app);
+  add_plan_command(app);
 }
 
 int exit_code() { return g_exit_code; }

@@ -7,6 +7,7 @@ namespace quadstep::apps {
 void register_commands(CLI::App& app);
 // Subcommands defined in their own files.
 void add_map_command(CLI::App& app);   // cmd_map.cc
+void add_plan_command(CLI::App& app);  // cmd_plan.cc
 // The exit code the subcommand that ran asked for (0 on success).
 int exit_code();
 

@@ -1,0 +1,183 @@
+// `quadstep plan`: the coupled planner (Sec. IV) alone, on the exact terrain, from the standing
+// start to the goal: writes plan.json (phases, footholds, CoP path, planning times) and a top
+// view (costmap, footholds, CoM and CoP paths, support polygons) as PNG.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "quadstep/core/config.h"
+#include "quadstep/core/error.h"
+#include "quadstep/eval/scenario.h"
+#include "quadstep/planners/coupled/coupled_planner.h"
+#include "quadstep/viz/grid_image.h"
+
+namespace quadstep::apps {
+namespace {
+
+struct PlanOptions {
+  std::string planner = "coupled";
+  std::string terrain;
+  std::string out_dir = "out/plan";
+  std::string config_dir;
+  std::vector<std::string> sets;
+  std::optional<double> goal_x;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec(const Vec2& v) { return {v.x(), v.y()}; }
+
+void write_atomic(const std::filesystem::path& file, const std::string& text) {
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream os(tmp);
+    os << text;
+    if (!os) throw_input_error("--out", 0, "", "cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, file);
+}
+
+// The top view: the exact costmap (Sec. III-A) sampled on a 2 cm grid around the plan.
+void write_top_view(const terrain::TerrainSpec& t, const planners::coupled::RecedingPlanner& rp,
+                    const std::filesystem::path& file) {
+  const plan::MotionPlan& plan = rp.plan();
+  std::vector<Vec2> com;
+  for (double s = plan.t_start(); s <= plan.t_end(); s += 0.05) {
+    plan::Reference r;
+    plan.sample(s, r);
+    com.push_back(r.com_pos.head<2>());
+  }
+  Vec2 lo(-0.8, -0.8), hi(0.8, 0.8);
+  for (const Vec2& p : com) {
+    lo = lo.cwiseMin(p - Vec2(0.8, 0.8));
+    hi = hi.cwiseMax(p + Vec2(0.8, 0.8));
+  }
+  lo.x() = std::min(lo.x(), t.goal().x() - 0.8);
+  hi.x() = std::max(hi.x(), t.goal().x() + 0.8);
+  const double res = 0.02;
+  viz::GridLayer g;
+  g.nx = static_cast<int>((hi.x() - lo.x()) / res) + 1;
+  g.ny = static_cast<int>((hi.y() - lo.y()) / res) + 1;
+  g.origin = lo;
+  g.resolution = res;
+  std::vector<float> values(static_cast<size_t>(g.nx) * g.ny);
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix)
+      values[iy * g.nx + ix] = static_cast<float>(t.cost(lo.x() + ix * res, lo.y() + iy * res));
+  g.values = values;
+  viz::GridImage img(g, {viz::ColorMap::kGreyCost, 0, 1},
+                     {t.name() + ": coupled plan (Sec. IV) on the exact costmap", "cost"});
+  for (const auto& poly : rp.support_polygons()) img.polygon(poly, viz::colors::kGreen, 0.04, 1.0);
+  img.path(com, viz::colors::kBlue, 2.0);
+  std::vector<Vec2> cop;
+  for (const auto& [time, p] : rp.cop_path()) cop.push_back(p);
+  img.path(cop, viz::colors::kOrange, 1.5);
+  for (const auto& td : rp.touchdowns())
+    img.marker(td.pos.head<2>(), td.cost < 0.8 ? viz::colors::kPurple : viz::colors::kRed,
+               viz::Marker::kDisc, 7.0);
+  img.marker(t.goal(), viz::colors::kRed, viz::Marker::kCross, 14.0);
+  img.legend({{"support polygons", viz::colors::kGreen},
+              {"CoM path", viz::colors::kBlue},
+              {"CoP path", viz::colors::kOrange},
+              {"footholds", viz::colors::kPurple, true, viz::Marker::kDisc},
+              {"goal", viz::colors::kRed, true, viz::Marker::kCross}});
+  img.write_png(file);
+}
+
+}  // namespace
+
+void add_plan_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "plan",
+      "Plan a whole course with the coupled planner on the exact terrain (no simulation): "
+      "writes plan.json, plan.png (costmap, footholds, CoM/CoP paths, support polygons) and "
+      "the planning times");
+  static PlanOptions opt;
+  cmd->add_option("--planner", opt.planner, "coupled (CMA-ES planner, Sec. IV)")
+      ->capture_default_str();
+  cmd->add_option("--terrain", opt.terrain,
+                  "Built-in terrain name (see `quadstep terrains`) or a YAML file")
+      ->required();
+  cmd->add_option("--goal", opt.goal_x, "World x of the goal, m (default: the terrain's goal)");
+  cmd->add_option("--out", opt.out_dir, "Output folder")->capture_default_str();
+  cmd->add_option("--config", opt.config_dir,
+                  "Parameter folder (default: config/ of the data root)");
+  cmd->add_option("--set", opt.sets, "Override one parameter: section.key=value (repeatable)");
+  cmd->callback([] {
+    if (opt.planner != "coupled")
+      throw_input_error("--planner", 0, "", "unknown planner '" + opt.planner + "' (choose: coupled)");
+    Config cfg = opt.config_dir.empty() ? Config::load_default() : Config::load_dir(opt.config_dir);
+    for (const auto& s : opt.sets) cfg.set(s);
+    // The standing start of the closed loop (the robot placed at the terrain's start).
+    eval::ScenarioOptions so;
+    so.terrain = opt.terrain;
+    so.controller = "stand";
+    so.log = false;
+    eval::Scenario sc(so, cfg);
+    const terrain::TerrainSpec& t = sc.terrain();
+    const planners::CrawlStart s = sc.crawl_start();
+    const auto params = planners::coupled::CoupledParams::from_config(cfg, sc.model());
+    const Vec2 goal(opt.goal_x.value_or(t.goal().x()), t.goal().y());
+    planners::coupled::RecedingPlanner rp(
+        params, t, planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet), goal);
+    const auto t0 = std::chrono::steady_clock::now();
+    rp.plan_all();
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    // plan.json: phases, footholds (with their terrain cost), CoP path, planning times.
+    nlohmann::json j;
+    j["terrain"] = t.name();
+    j["planner"] = "coupled";
+    j["reached_goal"] = rp.reached_goal();
+    j["goal"] = vec(goal);
+    j["holds"] = rp.holds();
+    j["infeasible_cycles"] = rp.infeasible_cycles();
+    j["duration_s"] = rp.plan().duration();
+    double max_cost = 0;
+    for (const auto& td : rp.touchdowns()) {
+      j["footholds"].push_back(
+          {{"t", td.t}, {"foot", idx(td.foot)}, {"pos", vec(td.pos)}, {"cost", td.cost}});
+      max_cost = std::max(max_cost, td.cost);
+    }
+    j["max_touchdown_cost"] = max_cost;
+    for (const auto& ph : rp.plan().phases()) {
+      nlohmann::json p{{"t_start", ph.t_start}, {"duration", ph.duration}};
+      for (Foot f : kFeet) {
+        p["stance"].push_back(ph.stance[idx(f)]);
+        p["foot_end"].push_back(vec(ph.foot_end[idx(f)]));
+      }
+      j["phases"].push_back(p);
+    }
+    for (const auto& [time, cop] : rp.cop_path()) j["cop_path"].push_back({time, cop.x(), cop.y()});
+    std::vector<double> ms;
+    for (double c : rp.cycle_seconds()) ms.push_back(1e3 * c);
+    j["planning"] = {{"cycles", ms.size()},
+                     {"cycle_ms", ms},
+                     {"cycle_median_ms", median(ms)},
+                     {"cycle_max_ms", ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end())},
+                     {"total_s", total}};
+    const std::filesystem::path dir(opt.out_dir);
+    std::filesystem::create_directories(dir);
+    write_atomic(dir / "plan.json", j.dump(2));
+    write_top_view(t, rp, dir / "plan.png");
+    std::printf(
+        "%s: reached_goal=%d footholds=%zu max touch-down cost %.2f holds=%d duration %.1f s; "
+        "planning: %zu cycles, median %.2f ms, max %.2f ms, total %.3f s -> %s/plan.json, "
+        "plan.png\n",
+        t.name().c_str(), rp.reached_goal(), rp.touchdowns().size(), max_cost, rp.holds(),
+        rp.plan().duration(), ms.size(), median(ms),
+        ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), total, opt.out_dir.c_str());
+  });
+}
+
+}  // namespace quadstep::apps
