@@ -84,7 +84,8 @@ horizon:
   # The command is (goal − CoM)/approach_time capped at `speed`, so the robot slows down at the
   # goal, s. Ours (about one cycle).
   approach_time: 2.0
-  # Stop when the predicted CoM is this close to the goal, m. Ours (task: 5–10 cm).
+  # Stop when the predicted CoM is this close to the goal, or to the goal line across the course
+  # (the CoM sways sideways while crawling), m. Ours (task: 5–10 cm).
   goal_tolerance: 0.05
   # Final four-foot phase: the CoM to rest at the goal, s. Ours.
   stop_duration: 1.5

@@ -12,6 +12,7 @@
 
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
+#include "quadstep/eval/run_recorder.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/viz/grid_image.h"
@@ -178,6 +179,60 @@ void add_plan_command(CLI::App& app) {
         rp.plan().duration(), ms.size(), median(ms),
         ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), total, opt.out_dir.c_str());
   });
+}
+
+// Part 3 of `quadstep demo` (called from add_demo in commands.cc): the coupled planner and the
+// WBC crossing the stepping stones in closed loop. Returns the number of failed runs (0 or 1).
+int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
+  std::printf("\n3) Coupled planner (Sec. IV, CMA-ES) + whole-body controller: stepping stones\n\n");
+  eval::ScenarioOptions so;
+  so.terrain = "stepping_stones";
+  so.controller = "wbc";
+  so.planner = "coupled";
+  so.duration = 60.0;
+  eval::Scenario sc(so, cfg);
+  const planners::coupled::CoupledReferenceSource* coupled = nullptr;
+  sc.set_source_wrapper([&](plan::ReferenceSource& s) -> plan::ReferenceSource& {
+    coupled = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
+    return s;
+  });
+  // Executed footholds: each foot's first contact after a swing (MuJoCo's contacts).
+  FootArray<bool> down{true, true, true, true};
+  int footholds = 0;
+  double max_cost = 0;
+  bool reached = false;
+  std::vector<double> cycles;
+  const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
+    for (Foot f : kFeet) {
+      const bool c = s.world.foot_contacts()[idx(f)].active;
+      if (c && !down[idx(f)]) {
+        const Vec3 p = s.world.foot_position(f);
+        ++footholds;
+        max_cost = std::max(max_cost, sc.terrain().cost(p.x(), p.y()));
+      }
+      down[idx(f)] = c;
+    }
+    if (coupled) {
+      reached = coupled->planner().reached_goal();
+      if (coupled->planner().cycle_seconds().size() != cycles.size())
+        cycles = coupled->planner().cycle_seconds();
+    }
+  });
+  const auto dir = std::filesystem::path(out_dir) / "coupled_stepping_stones";
+  eval::write_run_outputs(dir, r.metrics, r.csv);
+  const double x_end = sc.world().com_position().x();
+  const bool success = !r.metrics.fell && reached && x_end > sc.terrain().goal().x() - 0.1 &&
+                       max_cost < 0.8;
+  std::vector<double> ms;
+  for (double c : cycles) ms.push_back(1e3 * c);
+  std::printf(
+      "  success %s (fell %s, reached goal %s, CoM x %.2f of %.2f m), footholds %d (max terrain "
+      "cost %.2f), average speed %.3f m/s, planning median %.1f ms / max %.1f ms over %zu cycles\n",
+      success ? "yes" : "NO", r.metrics.fell ? "YES" : "no", reached ? "yes" : "no", x_end,
+      sc.terrain().goal().x(), footholds, max_cost, r.metrics.average_speed, median(ms),
+      ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), ms.size());
+  std::printf("  outputs in %s/\n", dir.c_str());
+  return success ? 0 : 1;
 }
 
 }  // namespace quadstep::apps

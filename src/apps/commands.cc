@@ -144,7 +144,8 @@ void add_terrains(CLI::App& app) {
 void add_demo(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "demo", "The main scenarios: HyQ standing on every built-in terrain (a table), then the "
-              "whole-body controller crawling 3 m on flat ground");
+              "whole-body controller crawling 3 m on flat ground, then the coupled planner "
+              "and the WBC crossing the stepping stones");
   static CommonOptions common;
   static double duration = 5.0;
   static std::string out_dir = "out/demo";
@@ -195,6 +196,8 @@ void add_demo(CLI::App& app) {
                 m.tick_p99_us, m.real_time_factor);
     std::printf("  outputs in %s/\n", dir.c_str());
     fails += m.fell ? 1 : 0;
+    // 3) The coupled planner + WBC on the stepping stones (cmd_plan.cc).
+    fails += run_coupled_demo(cfg, out_dir);
     std::printf("\n%s\n", fails == 0 ? "demo: all runs succeeded" : "demo: some runs FAILED");
     g_exit_code = fails == 0 ? 0 : 3;
   });

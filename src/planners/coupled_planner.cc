@@ -312,6 +312,8 @@ RecedingPlanner::RecedingPlanner(const CoupledParams& params, const terrain::Ter
                                  const PreviewStart& start, const Vec2& goal)
     : terrain_(terrain), planner_(params, terrain), state_(start), goal_(goal) {
   x_ = params.preview.nominal();
+  const Vec2 d = goal - start.com_pos.head<2>();
+  if (d.norm() > 1e-9) course_dir_ = d.normalized();
   t0_ = start.t;
   last_commit_start_ = start.t;
   cop_path_.emplace_back(start.t, start.cop);
@@ -353,7 +355,7 @@ bool RecedingPlanner::step() {
   const Vec2 com = state_.com_pos.head<2>();
   const Vec2 to_goal = goal_ - com;
   // At the goal: four feet down, the CoM to rest at the goal (inside the support polygon).
-  if (to_goal.norm() < P.goal_tolerance) {
+  if (to_goal.norm() < P.goal_tolerance || to_goal.dot(course_dir_) < P.goal_tolerance) {
     rest(goal_, P.stop_duration);
     done_ = true;
     return false;

@@ -119,7 +119,9 @@ struct CoupledParams {
   SolverParams solver;
   double speed = 0.1;            // commanded speed towards the goal, m/s
   double approach_time = 2.0;    // command = (goal − CoM)/approach_time, capped at speed, s
-  double goal_tolerance = 0.05;  // stop when the predicted CoM is this close, m
+  // Stop when the predicted CoM is this close to the goal, or this close to the goal's line
+  // across the course (the start → goal direction): the crawl sways the CoM sideways, m.
+  double goal_tolerance = 0.05;
   double stop_duration = 1.5;    // final four-foot phase to rest at the goal, s
   double hold_duration = 0.8;    // four-foot rest phase after an infeasible cycle, s
   int max_holds = 3;             // consecutive holds before giving up
@@ -204,6 +206,7 @@ class RecedingPlanner {
   CoupledPlanner planner_;
   PreviewStart state_;
   Vec2 goal_;
+  Vec2 course_dir_ = Vec2::UnitX();  // start → goal, unit
   VecX x_;
   plan::MotionPlan plan_;
   double t0_ = 0.0;
