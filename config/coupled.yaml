@@ -58,6 +58,13 @@ cost:
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
     offset: 1000.0          # checked in tests/planners/coupled_planner_test.cc)
     box: [0.22, 0.20]       # |foot − (CoM + stance frame)| per axis (horizontal frame), m
+  shin_constraint:          # ours: HyQ's hind knees point forward, its front knees backward; a
+    # hind foot just before a step up (a front foot just after a step down) puts its shin on the
+    # edge (measured in closed loop: rh_shin on the pallet and stair edges, feet 9–10 cm before
+    # them). The terrain within `length` on the shin's side of a foothold may rise at most
+    # `step` above it; the excess counts as a terrain-boundary violation.
+    length: 0.15            # m
+    step: 0.06              # m
 
 solver:
   # CMA-ES (optim::CmaEs, box bounds, linear scaling of each box to [0, 10] as the authors'

@@ -116,6 +116,8 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.cost.max_lean = cfg.get_positive(c + "model_constraint.max_lean");
   const auto reach = cfg.get_list(c + "reach_constraint.box", 2);
   p.cost.reach_box = Vec2(reach[0], reach[1]);
+  p.cost.shin_length = cfg.get_positive(c + "shin_constraint.length");
+  p.cost.shin_step = cfg.get_positive(c + "shin_constraint.step");
   const std::string s = "coupled.solver.";
   p.solver.lambda = cfg.get<int>(s + "lambda");
   p.solver.sigma_warm = cfg.get_positive(s + "sigma_warm");
@@ -219,6 +221,14 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       max_td = std::max(max_td, tc);
       if (tc > c_.terrain_threshold)
         terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold);
+      // Shin keep-out (ours, see CostParams): the terrain along the shin's side of the foot.
+      const double z0 = terrain_.height(f.x(), f.y());
+      const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
+      for (int k = 1; k <= 3 && std::isfinite(z0); ++k) {
+        const double s = side * c_.shin_length * k / 3.0;
+        const double rise = terrain_.height(f.x() + s * cy, f.y() + s * sy) - z0 - c_.shin_step;
+        if (rise > 0.0) terrain_v2 += rise * rise;
+      }
     }
 
     // Leg reach (ours): every foot at the phase end within a box around its stance-frame point
@@ -392,9 +402,13 @@ bool RecedingPlanner::step() {
     commit(ph);
     return true;
   }
-  // The user command (10): towards the goal at the commanded speed, slowing down on approach.
-  Vec2 command = to_goal / P.approach_time;
-  if (command.norm() > P.speed) command *= P.speed / command.norm();
+  // The user command (10): along the course (start → goal) at the commanded speed, slowing
+  // down on approach, and back onto the course line (ours: the planner otherwise walks around
+  // an obstacle whose edges cost more than the floor beside it).
+  const Vec2 perp(-course_dir_.y(), course_dir_.x());
+  const double along = std::clamp(to_goal.dot(course_dir_) / P.approach_time, -P.speed, P.speed);
+  const double across = std::clamp(to_goal.dot(perp) / P.approach_time, -P.speed, P.speed);
+  const Vec2 command = along * course_dir_ + across * perp;
 
   const CycleResult res = planner_.optimize(state_, command, x_);
   cycle_seconds_.push_back(res.seconds);

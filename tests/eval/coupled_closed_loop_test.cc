@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -121,7 +122,7 @@ void expect_course(const CourseRun& r, const std::string& name) {
 // Flat ground: the commanded 10 cm/s ± 10 %, measured on the simulated CoM over the walking part
 // (from the 4th executed touch-down to the 4th last: no launch, no stop).
 TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
-  const CourseRun r = run_course("flat", 40.0, 2.0);
+  const CourseRun r = run_course("flat", 40.0);
   expect_course(r, "flat");
   ASSERT_GT(r.touchdowns.size(), 10u);
   const size_t a = 3, b = r.touchdowns.size() - 4;
@@ -145,4 +146,43 @@ TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 4
 TEST(CoupledClosedLoop, ClimbsTheStairs) { expect_course(run_course("stairs", 40.0, 2.24), "stairs"); }
 
 }  // namespace
+}  // namespace quadstep
+
+#include <mujoco/mujoco.h>
+namespace quadstep {
+TEST(CoupledClosedLoopDebug, DISABLED_Contact) {
+  const Config cfg = Config::load_default();
+  ScenarioOptions o;
+  o.terrain = std::getenv("COURSE") ? std::getenv("COURSE") : "pallet";
+  o.controller = "wbc";
+  o.planner = "coupled";
+  o.duration = 40;
+  o.log = false;
+  eval::Scenario sc(o, cfg);
+  std::string last;
+  sc.run([&](const sim::StepSample& s) {
+    const mjModel* m = s.world.model();
+    char buf[256];
+    last.clear();
+    const mjData* d = s.world.data();
+    for (int i = 0; i < d->ncon; ++i) {
+      const char* a = mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom1);
+      const char* b = mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom2);
+      std::snprintf(buf, sizeof buf, "t=%.3f contact %s - %s at (%.3f %.3f %.3f)\n", s.state.t,
+                    a ? a : "?", b ? b : "?", d->contact[i].pos[0], d->contact[i].pos[1],
+                    d->contact[i].pos[2]);
+      last += buf;
+    }
+  });
+  const mjModel* m = sc.world().model();
+  const mjData* d = sc.world().data();
+  for (int i = 0; i < d->ncon; ++i) {
+    const char* a = mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom1);
+    const char* b = mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom2);
+    std::printf("end contact %s(body %s) - %s(body %s) at (%.3f %.3f %.3f)\n", a ? a : "?",
+                mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[d->contact[i].geom1]), b ? b : "?",
+                mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[d->contact[i].geom2]),
+                d->contact[i].pos[0], d->contact[i].pos[1], d->contact[i].pos[2]);
+  }
+}
 }  // namespace quadstep
