@@ -54,6 +54,11 @@ cost:
     threshold: 0.8          # paper: "higher than 80 % of its maximum value" (T_max = 1)
     weight: 1000.0          # ours, hand-tuned as the paper: below the CoP/model constraints
     offset: 500.0           # ours
+    # Ours: a foothold costs the highest cost at its centre and ±footprint in x and y, m (the
+    # foot sphere, 2.2 cm, plus the swing tracking error: in closed loop a front foot planned
+    # just past the pallet's 6 cm edge band landed inside it). Off: 0.015 and 0.03 made the
+    # closed-loop pallet and stairs worse (fewer feasible cycles, a fall), measured.
+    footprint: 0.0
   reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
     offset: 1000.0          # checked in tests/planners/coupled_planner_test.cc)

@@ -115,7 +115,8 @@ void add_plan_command(CLI::App& app) {
   cmd->add_option("--set", opt.sets, "Override one parameter: section.key=value (repeatable)");
   cmd->callback([] {
     if (opt.planner != "coupled")
-      throw_input_error("--planner", 0, "", "unknown planner '" + opt.planner + "' (choose: coupled)");
+      throw_input_error("--planner", 0, "",
+                        "unknown planner '" + opt.planner + "' (choose: coupled)");
     Config cfg = opt.config_dir.empty() ? Config::load_default() : Config::load_dir(opt.config_dir);
     for (const auto& s : opt.sets) cfg.set(s);
     // The standing start of the closed loop (the robot placed at the terrain's start).
@@ -184,7 +185,8 @@ void add_plan_command(CLI::App& app) {
 // Part 3 of `quadstep demo` (called from add_demo in commands.cc): the coupled planner and the
 // WBC crossing the stepping stones in closed loop. Returns the number of failed runs (0 or 1).
 int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
-  std::printf("\n3) Coupled planner (Sec. IV, CMA-ES) + whole-body controller: stepping stones\n\n");
+  std::printf(
+      "\n3) Coupled planner (Sec. IV, CMA-ES) + whole-body controller: stepping stones\n\n");
   eval::ScenarioOptions so;
   so.terrain = "stepping_stones";
   so.controller = "wbc";
@@ -221,8 +223,8 @@ int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
   const auto dir = std::filesystem::path(out_dir) / "coupled_stepping_stones";
   eval::write_run_outputs(dir, r.metrics, r.csv);
   const double x_end = sc.world().com_position().x();
-  const bool success = !r.metrics.fell && reached && x_end > sc.terrain().goal().x() - 0.1 &&
-                       max_cost < 0.8;
+  const bool success =
+      !r.metrics.fell && reached && x_end > sc.terrain().goal().x() - 0.1 && max_cost < 0.8;
   std::vector<double> ms;
   for (double c : cycles) ms.push_back(1e3 * c);
   std::printf(

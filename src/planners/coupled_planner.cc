@@ -117,6 +117,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   const auto reach = cfg.get_list(c + "reach_constraint.box", 2);
   p.cost.reach_box = Vec2(reach[0], reach[1]);
   p.cost.shin_length = cfg.get_positive(c + "shin_constraint.length");
+  p.cost.footprint = cfg.get<double>(c + "terrain_constraint.footprint");
   p.cost.shin_step = cfg.get_positive(c + "shin_constraint.step");
   const std::string s = "coupled.solver.";
   p.solver.lambda = cfg.get<int>(s + "lambda");
@@ -216,7 +217,13 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     // the maximum) it is a soft-constraint violation.
     if (ph.swing >= 0) {
       const Vec2& f = ph.feet_end[ph.swing];
-      const double tc = terrain_.cost(f.x(), f.y());
+      // The cost of the foot's footprint: the highest over its centre and ±footprint in x and y
+      // (ours: the foot sphere's radius plus the swing's tracking error lands it there).
+      const double e = c_.footprint;
+      double tc = terrain_.cost(f.x(), f.y());
+      if (e > 0.0)
+        for (const Vec2& o : {Vec2(e, 0), Vec2(-e, 0), Vec2(0, e), Vec2(0, -e)})
+          tc = std::max(tc, terrain_.cost(f.x() + o.x(), f.y() + o.y()));
       terrain += tc;
       max_td = std::max(max_td, tc);
       if (tc > c_.terrain_threshold)

@@ -148,8 +148,9 @@ TEST(CoupledPlanner, CostEvaluationAllocatesNothing) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
-// NOT MET YET (disabled, the bar is unchanged): steady-state speed measured 0.121 m/s (course
-// average 0.103 m/s); leg-IK reach check passes.
+// NOT MET YET (disabled, the bar is unchanged): plan-only steady-state speed measured 0.1105 m/s
+// (bar 0.09–0.11; course average 0.093 m/s, one hold); the leg-IK reach check passes. In closed
+// loop (tests/eval/coupled_closed_loop_test.cc) the executed steady speed is 0.1086 m/s.
 TEST(CoupledPlanner, DISABLED_WalksFlatGroundAtTheCommandedSpeedWithinReach) {
   RecedingPlanner* rp = nullptr;
   const CourseReport r = plan_course("flat", &rp);
@@ -195,8 +196,8 @@ TEST(CoupledPlanner, DISABLED_WalksFlatGroundAtTheCommandedSpeedWithinReach) {
 }
 
 // NOT MET YET (disabled, the bar is unchanged): plan-only reaches the goal on pallet and stairs
-// (max touch-down cost 0.00 / 0.13) but holds and gives up on gap25 and stepping_stones; it also
-// takes ~20 s, far above the 1 s per course target.
+// (max touch-down cost 0.00; 0.68 s / 1.18 s of planning) but holds and gives up on gap25 and
+// stepping_stones (no feasible cycle across the gap / onto the first stones).
 TEST(CoupledPlanner, DISABLED_PlansEveryCourseToTheGoalOnCheapFootholds) {
   for (const char* name : {"gap25", "stepping_stones", "pallet", "stairs"}) {
     const CourseReport r = plan_course(name);

@@ -46,6 +46,8 @@ struct CostParams {
   SoftConstraint terrain_boundary{1.0e3, 5.0e2};
   SoftConstraint reach;
   double terrain_threshold = 0.8;
+  // A foothold's terrain cost is the highest at its centre and ±footprint in x and y, m (ours).
+  double footprint = 0.03;
   double max_pendulum_length = 0.65;  // ‖x − p‖ upper bound (14), m
   double max_lean = 0.25;             // atan(|x − p|_xy / h) per axis (14), rad
   Vec2 reach_box{0.22, 0.12};         // stance foot offset from its stance-frame point, m
@@ -123,8 +125,8 @@ struct CoupledParams {
   PreviewParams preview;
   CostParams cost;
   SolverParams solver;
-  double speed = 0.1;            // commanded speed towards the goal, m/s
-  double approach_time = 2.0;    // command = (goal − CoM)/approach_time, capped at speed, s
+  double speed = 0.1;          // commanded speed towards the goal, m/s
+  double approach_time = 2.0;  // command = (goal − CoM)/approach_time, capped at speed, s
   // Stop when the predicted CoM is this close to the goal, or this close to the goal's line
   // across the course (the start → goal direction): the crawl sways the CoM sideways, m.
   double goal_tolerance = 0.05;
