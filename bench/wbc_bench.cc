@@ -19,6 +19,19 @@ namespace {
 
 using namespace quadstep;
 
+// HyQ standing at its default posture on flat ground, and the reference that holds it there.
+void standing(robot::RobotModel& model, control::RobotState& s, plan::Reference& ref) {
+  s = control::RobotState{};
+  s.q[2] = model.default_base_height();
+  s.q[3] = 1.0;
+  s.q.tail<kNumJoints>() = model.default_posture();
+  model.update(s.q, s.v);
+  ref = plan::Reference{};
+  ref.phase_index = 0;
+  ref.com_pos = model.com_position();
+  for (Foot f : kFeet) ref.foot_pos[idx(f)] = model.foot_position(f);
+}
+
 void BM_WbcTick(benchmark::State& state) {
   const int stance_feet = static_cast<int>(state.range(0));
   const Config cfg = Config::load_default();
@@ -28,14 +41,8 @@ void BM_WbcTick(benchmark::State& state) {
 
   // A pool of perturbed standing states, so consecutive ticks differ as in closed loop.
   control::RobotState s0;
-  s0.q[2] = model.default_base_height();
-  s0.q[3] = 1.0;
-  s0.q.tail<kNumJoints>() = model.default_posture();
-  model.update(s0.q, s0.v);
   plan::Reference ref;
-  ref.phase_index = 0;
-  ref.com_pos = model.com_position();
-  for (Foot f : kFeet) ref.foot_pos[idx(f)] = model.foot_position(f);
+  standing(model, s0, ref);
   for (int i = stance_feet; i < kNumLegs; ++i) ref.in_contact[i] = false;
   std::vector<control::RobotState> pool(64, s0);
   srand(1);
@@ -77,15 +84,10 @@ const WbcQp& wbc_qp() {
     const auto terrain = terrain::TerrainSpec::load("flat");
     control::WholeBodyController wbc(model, terrain, control::WbcParams::from_config(cfg), 0.004);
     control::RobotState s;
-    s.q[2] = model.default_base_height();
-    s.q[3] = 1.0;
-    s.q.tail<kNumJoints>() = model.default_posture();
-    s.v.setConstant(0.05);
-    model.update(s.q, s.v);
     plan::Reference ref;
-    ref.phase_index = 0;
-    ref.com_pos = model.com_position() + Vec3(0.01, -0.01, 0.0);
-    for (Foot f : kFeet) ref.foot_pos[idx(f)] = model.foot_position(f);
+    standing(model, s, ref);
+    s.v.setConstant(0.05);
+    ref.com_pos += Vec3(0.01, -0.01, 0.0);
     wbc.update(s, ref);
     return WbcQp{wbc.qp_hessian(),  wbc.qp_eq_matrix(),  wbc.qp_ineq_matrix(), wbc.qp_gradient(),
                  wbc.qp_eq_vector(), wbc.qp_ineq_lower(), wbc.qp_ineq_upper()};
