@@ -40,9 +40,8 @@ void BM_PhysicsStepStandingOnStairs(benchmark::State& state) {
   }
   state.counters["contacts"] = world.data()->ncon;
   // Simulated seconds per wall second.
-  state.counters["real_time_factor"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * world.timestep(),
-                         benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * world.timestep(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PhysicsStepStandingOnStairs)->Unit(benchmark::kMicrosecond);
 

@@ -3,11 +3,11 @@
 // the median and the 99th percentile over the iterations, in µs (the 1 kHz budget is 1000 µs;
 // the target is median ≤ 50 µs, p99 ≤ 200 µs).
 #include <benchmark/benchmark.h>
+#include <libalglib/optimization.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <libalglib/optimization.h>
 #include <vector>
 
 #include "quadstep/control/whole_body_controller.h"
@@ -61,7 +61,8 @@ void BM_WbcTick(benchmark::State& state) {
     wbc.torques(s, tau);
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(tau.data());
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (us.size() < us.capacity())
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   std::sort(us.begin(), us.end());
   state.counters["median_us"] = us[us.size() / 2];
@@ -89,7 +90,7 @@ const WbcQp& wbc_qp() {
     s.v.setConstant(0.05);
     ref.com_pos += Vec3(0.01, -0.01, 0.0);
     wbc.update(s, ref);
-    return WbcQp{wbc.qp_hessian(),  wbc.qp_eq_matrix(),  wbc.qp_ineq_matrix(), wbc.qp_gradient(),
+    return WbcQp{wbc.qp_hessian(),   wbc.qp_eq_matrix(),  wbc.qp_ineq_matrix(), wbc.qp_gradient(),
                  wbc.qp_eq_vector(), wbc.qp_ineq_lower(), wbc.qp_ineq_upper()};
   }();
   return qp;

@@ -49,7 +49,8 @@ sim::Push parse_push(const std::string& text) {
     }
   }
   if (v.size() != 4 || v[3] <= 0 || v[0] < 0)
-    throw_input_error("--push", 0, "", "'" + text + "' is not T,FX,FY,DURATION with T >= 0, DURATION > 0");
+    throw_input_error("--push", 0, "",
+                      "'" + text + "' is not T,FX,FY,DURATION with T >= 0, DURATION > 0");
   sim::Push p;
   p.start = v[0];
   p.force = Vec3(v[1], v[2], 0.0);
@@ -64,26 +65,33 @@ void print_metrics_line(const eval::RunMetrics& m) {
 }
 
 void add_run(CLI::App& app) {
-  auto* cmd = app.add_subcommand("run", "Simulate the robot on a terrain in closed loop and write "
-                                        "metrics.json and log.csv");
+  auto* cmd = app.add_subcommand("run",
+                                 "Simulate the robot on a terrain in closed loop and write "
+                                 "metrics.json and log.csv");
   static eval::ScenarioOptions opt;
   static CommonOptions common;
   static std::string out_dir;
   static std::vector<std::string> pushes;
   static double wbc_rate = 0.0;
   static double goal = NAN;
-  cmd->add_option("--terrain", opt.terrain, "Built-in terrain name (see `quadstep terrains`) or a YAML file")
+  cmd->add_option("--terrain", opt.terrain,
+                  "Built-in terrain name (see `quadstep terrains`) or a YAML file")
       ->required();
-  cmd->add_option("--controller", opt.controller,
-                  "wbc (whole-body QP controller) or stand (joint PD + gravity compensation placeholder)")
+  cmd->add_option(
+         "--controller", opt.controller,
+         "wbc (whole-body QP controller) or stand (joint PD + gravity compensation placeholder)")
       ->capture_default_str();
-  cmd->add_option("--planner", opt.planner, "none (stand still), scripted (crawl to --goal) or coupled (CMA-ES planner, Sec. IV)")->capture_default_str();
+  cmd->add_option(
+         "--planner", opt.planner,
+         "none (stand still), scripted (crawl to --goal) or coupled (CMA-ES planner, Sec. IV)")
+      ->capture_default_str();
   cmd->add_option("--duration", opt.duration, "Simulated seconds (upper bound)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--goal", goal, "Goal x in metres (default: the terrain's goal)");
   cmd->add_option("--push", pushes, "Push on the trunk: T,FX,FY,DURATION (s, N, N, s); repeatable");
-  cmd->add_option("--wbc-rate", wbc_rate, "Controller update rate in Hz (default: sim.control_rate_hz)")
+  cmd->add_option("--wbc-rate", wbc_rate,
+                  "Controller update rate in Hz (default: sim.control_rate_hz)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", out_dir, "Output folder for metrics.json and log.csv")->required();
   common.add_to(cmd);
@@ -93,8 +101,7 @@ void add_run(CLI::App& app) {
                   "Render a frame of the robot every this many simulated seconds into OUT/frames "
                   "(needs a display, e.g. xvfb-run; skipped with a message otherwise)")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--no-pictures", no_pictures,
-                "Skip tracking.png, torques.png and top_view.png");
+  cmd->add_flag("--no-pictures", no_pictures, "Skip tracking.png, torques.png and top_view.png");
   cmd->callback([] {
     const Config cfg = common.load();
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
@@ -132,7 +139,8 @@ void add_run(CLI::App& app) {
 }
 
 void add_terrains(CLI::App& app) {
-  auto* cmd = app.add_subcommand("terrains", "List the built-in terrains with a one-line description");
+  auto* cmd =
+      app.add_subcommand("terrains", "List the built-in terrains with a one-line description");
   cmd->callback([] {
     for (const auto& name : terrain::TerrainSpec::builtin_names()) {
       const terrain::TerrainSpec t = terrain::TerrainSpec::load(name);
@@ -143,9 +151,10 @@ void add_terrains(CLI::App& app) {
 
 void add_demo(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "demo", "The main scenarios: HyQ standing on every built-in terrain (a table), then the "
-              "whole-body controller crawling 3 m on flat ground, then the coupled planner "
-              "and the WBC crossing the stepping stones");
+      "demo",
+      "The main scenarios: HyQ standing on every built-in terrain (a table), then the "
+      "whole-body controller crawling 3 m on flat ground, then the coupled planner "
+      "and the WBC crossing the stepping stones");
   static CommonOptions common;
   static double duration = 5.0;
   static std::string out_dir = "out/demo";
@@ -173,8 +182,9 @@ void add_demo(CLI::App& app) {
       fails += r.metrics.fell ? 1 : 0;
     }
 
-    std::printf("\n2) Crawling 3 m on flat ground (scripted crawl, whole-body controller at %.0f Hz)\n\n",
-                cfg.get_positive("sim.control_rate_hz"));
+    std::printf(
+        "\n2) Crawling 3 m on flat ground (scripted crawl, whole-body controller at %.0f Hz)\n\n",
+        cfg.get_positive("sim.control_rate_hz"));
     eval::ScenarioOptions crawl;
     crawl.terrain = "flat";
     crawl.controller = "wbc";
@@ -188,10 +198,11 @@ void add_demo(CLI::App& app) {
     std::printf("  fell %s, walked %.2f m in %.1f s, CoM error rms %.1f mm / max %.1f mm\n",
                 m.fell ? "YES" : "no", m.distance_x, m.sim_time, 1e3 * m.com_error_rms,
                 1e3 * m.com_error_max);
-    std::printf("  max stance slip %.1f mm, torque-limit violations %ld, friction-cone violations %ld, "
-                "QP failures %ld\n",
-                1e3 * m.max_slip, m.torque_limit_violations, m.friction_cone_violations,
-                m.controller_failures);
+    std::printf(
+        "  max stance slip %.1f mm, torque-limit violations %ld, friction-cone violations %ld, "
+        "QP failures %ld\n",
+        1e3 * m.max_slip, m.torque_limit_violations, m.friction_cone_violations,
+        m.controller_failures);
     std::printf("  WBC tick median %.0f us, p99 %.0f us; real-time factor %.1f\n", m.tick_median_us,
                 m.tick_p99_us, m.real_time_factor);
     std::printf("  outputs in %s/\n", dir.c_str());
@@ -200,8 +211,9 @@ void add_demo(CLI::App& app) {
     // pass/fail part of the demo: the planner does not cross the stones yet (issue 5 is open).
     const bool coupled_ok = run_coupled_demo(cfg, out_dir) == 0;
     if (!coupled_ok)
-      std::printf("  known limitation: the coupled planner does not cross the stepping stones yet "
-                  "(work in progress)\n");
+      std::printf(
+          "  known limitation: the coupled planner does not cross the stepping stones yet "
+          "(work in progress)\n");
     std::printf("\n%s\n", fails == 0 ? "demo: parts 1 and 2 succeeded" : "demo: some runs FAILED");
     g_exit_code = fails == 0 ? 0 : 3;
   });

@@ -1,7 +1,6 @@
 // quadstep: the command line. Every subcommand validates its input and exits with code 2 and a
 // one-line message on bad input; results are written through temporary names.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <iostream>
 

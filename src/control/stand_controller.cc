@@ -4,9 +4,11 @@ namespace quadstep::control {
 
 JointPdGains JointPdGains::from_config(const Config& cfg, const std::string& section) {
   JointPdGains g;
-  const double kp[3] = {cfg.get_positive(section + ".kp_haa"), cfg.get_positive(section + ".kp_hfe"),
+  const double kp[3] = {cfg.get_positive(section + ".kp_haa"),
+                        cfg.get_positive(section + ".kp_hfe"),
                         cfg.get_positive(section + ".kp_kfe")};
-  const double kd[3] = {cfg.get_positive(section + ".kd_haa"), cfg.get_positive(section + ".kd_hfe"),
+  const double kd[3] = {cfg.get_positive(section + ".kd_haa"),
+                        cfg.get_positive(section + ".kd_hfe"),
                         cfg.get_positive(section + ".kd_kfe")};
   for (int j = 0; j < kNumJoints; ++j) {
     g.kp[j] = kp[j % 3];

@@ -12,9 +12,9 @@ namespace quadstep::control {
 namespace {
 
 constexpr double kGravity = 9.81;
-constexpr int kMaxVars = kNv + 3 * kNumLegs;                 // 30
-constexpr int kNumEq = 6 + 3 * kNumLegs;                     // 18 (always: stance + swing)
-constexpr int kMaxIneq = 5 * kNumLegs + 2 * kNumJoints;      // 44
+constexpr int kMaxVars = kNv + 3 * kNumLegs;             // 30
+constexpr int kNumEq = 6 + 3 * kNumLegs;                 // 18 (always: stance + swing)
+constexpr int kMaxIneq = 5 * kNumLegs + 2 * kNumJoints;  // 44
 constexpr double kInfBound = std::numeric_limits<double>::infinity();
 
 Vec3 get_vec3(const Config& cfg, const std::string& key) {
@@ -109,8 +109,7 @@ WbcParams WbcParams::from_config(const Config& cfg, const std::string& s) {
   p.pd = JointPdGains::from_config(cfg, s + ".pd");
   p.torque_limits = TorqueLimitTable::from_config(cfg, s + ".torque_limits");
   if (p.lambda_min < 0 || p.lambda_min >= p.lambda_max)
-    throw_input_error(cfg.file_of(s), 0, s + ".friction.lambda_min",
-                      "must be in [0, lambda_max)");
+    throw_input_error(cfg.file_of(s), 0, s + ".friction.lambda_min", "must be in [0, lambda_max)");
   return p;
 }
 
@@ -243,9 +242,8 @@ bool WholeBodyController::build_and_solve(const RobotState& state, const plan::R
     Vec3 t1, t2;
     tangents(nrm, t1, t2);
     // Load ramp before lift-off and after touch-down.
-    const double s =
-        std::clamp(std::min(ref.time_to_liftoff[i], ref.time_since_touchdown[i]) / p.ramp_time,
-                   0.0, 1.0);
+    const double s = std::clamp(
+        std::min(ref.time_to_liftoff[i], ref.time_since_touchdown[i]) / p.ramp_time, 0.0, 1.0);
     const double lmax = p.lambda_ramp_floor + s * (p.lambda_max - p.lambda_ramp_floor);
     const double lmin = std::min(p.lambda_min, lmax);
     const int k = col[i];

@@ -81,17 +81,18 @@ YAML::Node Config::node(const std::string& dotted) const {
 
 double Config::get_positive(const std::string& dotted) const {
   const double v = get<double>(dotted);
-  if (!(v > 0.0)) throw_input_error(file_of(dotted), node(dotted).Mark().line + 1, dotted,
-                                    "must be positive, got " + std::to_string(v));
+  if (!(v > 0.0))
+    throw_input_error(file_of(dotted), node(dotted).Mark().line + 1, dotted,
+                      "must be positive, got " + std::to_string(v));
   return v;
 }
 
 std::vector<double> Config::get_list(const std::string& dotted, size_t expected_size) const {
   const auto v = get<std::vector<double>>(dotted);
   if (v.size() != expected_size)
-    throw_input_error(file_of(dotted), node(dotted).Mark().line + 1, dotted,
-                      "needs " + std::to_string(expected_size) + " values, got " +
-                          std::to_string(v.size()));
+    throw_input_error(
+        file_of(dotted), node(dotted).Mark().line + 1, dotted,
+        "needs " + std::to_string(expected_size) + " values, got " + std::to_string(v.size()));
   return v;
 }
 
@@ -116,8 +117,16 @@ void Config::set(const std::string& assignment) {
     throw_input_error("--set", 0, key, "expects a single value");
   if (old.IsScalar()) {
     bool old_num = true, new_num = true;
-    try { old.as<double>(); } catch (...) { old_num = false; }
-    try { parsed.as<double>(); } catch (...) { new_num = false; }
+    try {
+      old.as<double>();
+    } catch (...) {
+      old_num = false;
+    }
+    try {
+      parsed.as<double>();
+    } catch (...) {
+      new_num = false;
+    }
     if (old_num && !new_num)
       throw_input_error("--set", 0, key, "expects a number, got '" + value + "'");
   }

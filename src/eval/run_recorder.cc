@@ -32,7 +32,8 @@ nlohmann::json RunMetrics::to_json() const {
           {"max_torque_step_Nm", max_torque_step},
           {"max_friction_ratio", max_friction_ratio},
           {"controller_failures", controller_failures},
-          {"controller_tick_us", {{"median", tick_median_us}, {"p99", tick_p99_us}, {"max", tick_max_us}}},
+          {"controller_tick_us",
+           {{"median", tick_median_us}, {"p99", tick_p99_us}, {"max", tick_max_us}}},
           {"distance_x_m", distance_x},
           {"average_speed_mps", average_speed},
           {"start_base", {start_base.x(), start_base.y(), start_base.z()}},
@@ -94,7 +95,9 @@ void RunRecorder::observe(const sim::StepSample& s) {
   for (int a = 0; a < std::min(m->nu, kNumJoints); ++a) {
     // From the third step: the first one goes from the unactuated initial state to the first
     // command, which is not a jump the controller made.
-    if (steps_ > 2) m_.max_torque_step = std::max(m_.max_torque_step, std::abs(d->actuator_force[a] - last_tau_[a]));
+    if (steps_ > 2)
+      m_.max_torque_step =
+          std::max(m_.max_torque_step, std::abs(d->actuator_force[a] - last_tau_[a]));
     last_tau_[a] = d->actuator_force[a];
   }
 

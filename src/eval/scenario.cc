@@ -93,7 +93,7 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   }
   HoldReference hold;
   sim::PlanReference from_plan(plan_);
-  sim::ReferenceSource& chosen = coupled     ? static_cast<sim::ReferenceSource&>(*coupled)
+  sim::ReferenceSource& chosen = coupled      ? static_cast<sim::ReferenceSource&>(*coupled)
                                  : have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan)
                                               : hold;
   sim::ReferenceSource& source = wrap_ ? wrap_(chosen) : chosen;
@@ -109,11 +109,10 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
 
   RunRecorder recorder(*world_, opt_.log ? cfg_.get<double>("sim.log_rate_hz") : 0.0);
   sim::Runner runner(*world_, *controller_, source);
-  const sim::RunSummary summary =
-      runner.run(run, [&](const sim::StepSample& s) {
-        recorder.observe(s);
-        if (observer) observer(s);
-      });
+  const sim::RunSummary summary = runner.run(run, [&](const sim::StepSample& s) {
+    recorder.observe(s);
+    if (observer) observer(s);
+  });
   ScenarioResult out;
   out.metrics = recorder.finish(summary, controller_->stats());
   out.metrics.terrain = terrain_.name();

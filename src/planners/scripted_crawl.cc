@@ -274,8 +274,8 @@ plan::MotionPlan ScriptedCrawl::plan(const CrawlStart& start, double goal_x,
   }
   struct PhaseSpec {
     double duration;
-    int step;             // the swinging step, -1 for a 4-foot phase
-    Vec2 zmp0, zmp1;      // linear ZMP over the phase
+    int step;              // the swinging step, -1 for a 4-foot phase
+    Vec2 zmp0, zmp1;       // linear ZMP over the phase
     FootArray<Vec3> feet;  // feet at the end (for the attitude)
   };
   std::vector<PhaseSpec> phases;
@@ -295,8 +295,8 @@ plan::MotionPlan ScriptedCrawl::plan(const CrawlStart& start, double goal_x,
   const Vec2 start_xy = start.com.head<2>();
   for (int i = 0; i < ns; ++i) {
     const bool flows = i > 0 && intersect_convex(tri[i - 1], tri[i]).size() >= 3;
-    const double d = i == 0 ? P.final_shift_duration : (flows ? P.load_transfer_duration
-                                                              : P.com_shift_duration);
+    const double d =
+        i == 0 ? P.final_shift_duration : (flows ? P.load_transfer_duration : P.com_shift_duration);
     phases.push_back({d, -1, i == 0 ? start_xy : zmp[i - 1], zmp[i], steps[i].feet_before});
     FootArray<Vec3> after = steps[i].feet_before;
     after[idx(steps[i].foot)] = steps[i].to;

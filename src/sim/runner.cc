@@ -16,7 +16,8 @@ RunSummary Runner::run(const RunOptions& opt,
   const double dt = world_.timestep();
   const long steps = static_cast<long>(std::llround(opt.duration / dt));
   // Controller update every `divider` physics steps (e.g. 4 at 250 Hz with 1 kHz physics).
-  const long divider = std::max(1L, static_cast<long>(std::llround(1.0 / (opt.control_rate_hz * dt))));
+  const long divider =
+      std::max(1L, static_cast<long>(std::llround(1.0 / (opt.control_rate_hz * dt))));
   out.tick_us.reserve(static_cast<size_t>(steps / divider + 1));
 
   plan::Reference ref;
@@ -77,8 +78,7 @@ RunSummary Runner::run(const RunOptions& opt,
   }
   if (out.stop_reason.empty()) out.stop_reason = "duration reached";
   out.sim_time = world_.time();
-  out.wall_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }
 

@@ -1,7 +1,7 @@
 #include "quadstep/sim/world.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -42,7 +42,8 @@ std::string assemble_scene(const std::string& robot, const terrain::TerrainSpec&
 World::World(const terrain::TerrainSpec& terrain, const std::string& robot_xml)
     : terrain_(terrain) {
   scene_xml_ = assemble_scene(read_text(robot_xml), terrain);
-  // Load from memory through MuJoCo's virtual file system; the struct is large, keep it on the heap.
+  // Load from memory through MuJoCo's virtual file system; the struct is large, keep it on the
+  // heap.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* kName = "quadstep_scene.xml";
@@ -194,8 +195,9 @@ void World::cache_foot_contacts() {
         mjtNum vel[6];
         mj_objectVelocity(m_, d_, mjOBJ_GEOM, g, vel, 0);
         const Vec3 w(vel[0], vel[1], vel[2]), v(vel[3], vel[4], vel[5]);
-        const Vec3 arm = Vec3(c.pos[0], c.pos[1], c.pos[2]) -
-                         Vec3(d_->geom_xpos[3 * g], d_->geom_xpos[3 * g + 1], d_->geom_xpos[3 * g + 2]);
+        const Vec3 arm =
+            Vec3(c.pos[0], c.pos[1], c.pos[2]) -
+            Vec3(d_->geom_xpos[3 * g], d_->geom_xpos[3 * g + 1], d_->geom_xpos[3 * g + 2]);
         const Vec3 vc = v + w.cross(arm);
         fc.slip_velocity = vc - vc.dot(normal) * normal;
       }

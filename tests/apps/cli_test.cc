@@ -82,15 +82,17 @@ TEST(Cli, BadInputExitsWithCode2AndOneLine) {
   // The message names what is wrong.
   EXPECT_NE(run("run --terrain no_such_terrain --out " + out).out.find("no_such_terrain"),
             std::string::npos);
-  EXPECT_NE(run("run --terrain flat --set wbc.no_such_key=1 --out " + out).out.find("wbc.no_such_key"),
-            std::string::npos);
+  EXPECT_NE(
+      run("run --terrain flat --set wbc.no_such_key=1 --out " + out).out.find("wbc.no_such_key"),
+      std::string::npos);
 }
 
 TEST(Cli, MalformedTerrainFileIsNamedWithItsLine) {
   const auto dir = temp_dir("terrain");
   std::filesystem::create_directories(dir);
   const auto file = dir / "broken.yaml";
-  std::ofstream(file) << "name: broken\nboxes:\n  - {name: a, center: [0, 0, 0], size: [1, -1, 1]}\n";
+  std::ofstream(file)
+      << "name: broken\nboxes:\n  - {name: a, center: [0, 0, 0], size: [1, -1, 1]}\n";
   const Result r = run("run --terrain " + file.string() + " --out " + (dir / "out").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("broken.yaml"), std::string::npos) << r.out;
@@ -98,7 +100,8 @@ TEST(Cli, MalformedTerrainFileIsNamedWithItsLine) {
 
 TEST(Cli, RunWritesMetricsAndLog) {
   const auto out = temp_dir("run");
-  const Result r = run("run --terrain flat --controller stand --duration 0.5 --out " + out.string());
+  const Result r =
+      run("run --terrain flat --controller stand --duration 0.5 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(out / "metrics.json");
   const auto j = nlohmann::json::parse(in);

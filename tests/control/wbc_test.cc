@@ -1,17 +1,15 @@
 // The whole-body controller's QP (Sec. V) checked tick by tick, without simulation: the solution
 // obeys the floating-base dynamics, the stance, friction, torque and load-ramp constraints it
 // was given, contact normals come from the terrain, and bad input falls back safely.
-#include "quadstep/control/whole_body_controller.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "quadstep/control/whole_body_controller.h"
 #include "quadstep/core/config.h"
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/terrain/terrain_spec.h"
-
 #include "support/alloc_counter.h"
 
 namespace quadstep::control {
@@ -21,7 +19,8 @@ terrain::TerrainSpec slope_terrain(double angle_deg) {
   return terrain::TerrainSpec::parse(
       "name: slope\ndescription: d\nsource: s\nfriction: 0.7\nstart: {x: 0, y: 0, yaw_deg: 0}\n"
       "goal: {x: 0.5, y: 0}\nramps:\n  - {name: r, from: [-1.5, 0, -0.5], length: 3.0, width: 2.0, "
-      "angle_deg: " + std::to_string(angle_deg) + ", yaw_deg: 0, thickness: 0.2}\n",
+      "angle_deg: " +
+          std::to_string(angle_deg) + ", yaw_deg: 0, thickness: 0.2}\n",
       "slope.yaml");
 }
 
@@ -63,7 +62,8 @@ TEST(Wbc, SolutionObeysDynamicsStanceAndCones) {
     // Full dynamics (15) with τ = τ_ff (33): M v̇ + h = Sᵀτ + Σ J_iᵀ λ_i.
     VecV rhs = VecV::Zero();
     rhs.tail<kNumJoints>() = wbc.feedforward_torque();
-    for (Foot f : kFeet) rhs += fx.model.foot_jacobian(f).transpose() * wbc.contact_forces()[idx(f)];
+    for (Foot f : kFeet)
+      rhs += fx.model.foot_jacobian(f).transpose() * wbc.contact_forces()[idx(f)];
     const VecV lhs = fx.model.mass_matrix() * wbc.joint_accelerations() + fx.model.bias_forces();
     EXPECT_LT((lhs - rhs).norm(), 1e-6 * (1.0 + rhs.norm()));
     const double mu = 0.7 / std::sqrt(2.0);
@@ -74,14 +74,16 @@ TEST(Wbc, SolutionObeysDynamicsStanceAndCones) {
         continue;
       }
       // Stance (24): the foot does not accelerate.
-      const Vec3 acc = fx.model.foot_jacobian(f) * wbc.joint_accelerations() + fx.model.foot_dJdq(f);
+      const Vec3 acc =
+          fx.model.foot_jacobian(f) * wbc.joint_accelerations() + fx.model.foot_dJdq(f);
       EXPECT_LT(acc.norm(), 1e-6);
       // Pyramid (28) about +z on flat ground, and the normal-force bounds.
       EXPECT_LE(std::abs(l.x()), mu * l.z() + 1e-6);
       EXPECT_LE(std::abs(l.y()), mu * l.z() + 1e-6);
       EXPECT_GE(l.z(), 5.0 - 1e-6);
     }
-    for (int j = 0; j < kNumJoints; ++j) EXPECT_LE(std::abs(wbc.feedforward_torque()[j]), 150.0 + 1e-6);
+    for (int j = 0; j < kNumJoints; ++j)
+      EXPECT_LE(std::abs(wbc.feedforward_torque()[j]), 150.0 + 1e-6);
   }
 }
 

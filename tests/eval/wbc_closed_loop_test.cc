@@ -149,7 +149,8 @@ TEST(WbcClosedLoop, WorldZConesOnTheSlopeUseMoreFriction) {
   const eval::ScenarioResult rz = world_z.run();
   ASSERT_FALSE(rn.metrics.fell);
   EXPECT_GT(rz.metrics.max_friction_ratio, rn.metrics.max_friction_ratio);
-  RecordProperty("slope20_world_z_max_friction_ratio", std::to_string(rz.metrics.max_friction_ratio));
+  RecordProperty("slope20_world_z_max_friction_ratio",
+                 std::to_string(rz.metrics.max_friction_ratio));
   RecordProperty("slope20_world_z_max_slip_m", std::to_string(rz.metrics.max_slip));
   RecordProperty("slope20_world_z_fell", rz.metrics.fell ? "true" : "false");
 }

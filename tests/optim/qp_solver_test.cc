@@ -1,5 +1,7 @@
 // QpSolver against ALGLIB's dense IPM (the oracle), against closed forms, and against the KKT
 // conditions checked independently of either solver.
+#include "quadstep/optim/qp_solver.h"
+
 #include <gtest/gtest.h>
 #include <libalglib/optimization.h>
 
@@ -13,7 +15,6 @@
 #include <string>
 #include <vector>
 
-#include "quadstep/optim/qp_solver.h"
 #include "support/alloc_counter.h"
 
 namespace quadstep::optim {

@@ -8,7 +8,6 @@
 #include "quadstep/core/math.h"
 #include "quadstep/plan/motion_plan.h"
 #include "quadstep/plan/trajectory.h"
-
 #include "support/alloc_counter.h"
 
 namespace quadstep::plan {

@@ -10,7 +10,6 @@
 
 #include "quadstep/core/error.h"
 #include "quadstep/core/paths.h"
-
 #include "support/alloc_counter.h"
 
 namespace quadstep::robot {

@@ -2,9 +2,8 @@
 // RunRecorder: watches every step of a closed-loop run and turns it into the run's metrics
 // (metrics.json) and time series (log.csv). It measures from the simulation (MuJoCo's contact
 // forces and actuator torques), never from what the controller believes.
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -31,11 +30,11 @@ struct RunMetrics {
   // its friction cone (tangential > μ·normal, 1 % tolerance for MuJoCo's soft contact).
   long torque_limit_violations = 0;
   long friction_cone_violations = 0;
-  double max_torque_ratio = 0;     // max |τ| / τ_max measured
+  double max_torque_ratio = 0;  // max |τ| / τ_max measured
   // Largest change of a measured joint torque from one physics step to the next (N·m per step):
   // contact changes without torque jumps keep this small.
   double max_torque_step = 0;
-  double max_friction_ratio = 0;   // max |f_t| / (μ f_n) over loaded contacts
+  double max_friction_ratio = 0;  // max |f_t| / (μ f_n) over loaded contacts
   long controller_failures = 0;
   double tick_median_us = 0, tick_max_us = 0, tick_p99_us = 0;
   // Progress.

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "quadstep/control/controller.h"
-#include "quadstep/plan/reference_source.h"
 #include "quadstep/core/config.h"
 #include "quadstep/eval/run_recorder.h"
+#include "quadstep/plan/reference_source.h"
 #include "quadstep/planners/scripted_crawl.h"
 #include "quadstep/robot/robot_model.h"
 #include "quadstep/terrain/terrain_spec.h"
@@ -21,7 +21,7 @@ namespace quadstep::eval {
 struct ScenarioOptions {
   std::string terrain = "flat";      // built-in name or YAML path
   std::string controller = "stand";  // stand | wbc
-  std::string planner = "none";  // none (stand still) | scripted (crawl) | coupled (Sec. IV)
+  std::string planner = "none";      // none (stand still) | scripted (crawl) | coupled (Sec. IV)
   double duration = 5.0;             // s, upper bound of simulated time
   std::optional<double> goal_x;      // m, world x the planner walks to (default: terrain goal)
   std::optional<double> control_rate_hz;  // default: sim.control_rate_hz

@@ -16,16 +16,16 @@ using plan::PlanReference;
 using plan::ReferenceSource;
 
 struct Push {
-  double start = 0.0;     // s
+  double start = 0.0;         // s
   Vec3 force = Vec3::Zero();  // N, world frame, on the trunk
-  double duration = 0.0;  // s
+  double duration = 0.0;      // s
 };
 
 struct RunOptions {
-  double duration = 5.0;          // s of simulated time (upper bound)
-  double control_rate_hz = 250.0; // controller update() rate
-  bool stop_when_finished = true; // stop when the reference source is finished (+ settle time)
-  double settle_time = 1.0;       // s simulated after the source finished
+  double duration = 5.0;           // s of simulated time (upper bound)
+  double control_rate_hz = 250.0;  // controller update() rate
+  bool stop_when_finished = true;  // stop when the reference source is finished (+ settle time)
+  double settle_time = 1.0;        // s simulated after the source finished
   std::vector<Push> pushes;
   // Fall criteria: any non-foot robot geom touching the terrain, base lower than this above
   // the terrain under it, or roll/pitch beyond this angle.

@@ -36,7 +36,7 @@ struct HeightDeviationParams {
   // square_size 0.12 taken as the full width; as a half width (their node) the 24 cm window is
   // wider than their own 22 cm stepping stones and forbids every stone.
   double window_half = 0.06;
-  double resolution = 0.02;   // [m] sample spacing inside the window
+  double resolution = 0.02;  // [m] sample spacing inside the window
   double min_allowed_height = -std::numeric_limits<double>::infinity();
 };
 
