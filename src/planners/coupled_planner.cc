@@ -1,8 +1,10 @@
 #include "quadstep/planners/coupled/coupled_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "quadstep/robot/robot_model.h"
 
@@ -13,11 +15,11 @@ using preview::kNumSlots;
 using preview::Layout;
 using preview::shift_to_world;
 
-optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold) {
+optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint64_t k = 0) {
   optim::CmaEsOptions o;
   o.lambda = p.solver.lambda;
   o.sigma0 = cold ? p.solver.sigma_cold : p.solver.sigma_warm;
-  o.seed = p.solver.seed + (cold ? 7919 : 0);
+  o.seed = p.solver.seed + (cold ? 7919 : 0) + 104729 * k;
   p.preview.bounds(o.lower, o.upper);
   o.scale_to_bounds = true;
   o.max_generations = cold ? p.solver.max_generations_retry : p.solver.max_generations;
@@ -55,6 +57,83 @@ Vec2 cop_target(int slot, const FootArray<Vec2>& f) {
   // Slots 0-2 end inside the LH/LF swing triangles (the right side carries), 3-5 the RH/RF ones.
   if (slot <= 2) return incenter(f[idx(Foot::RF)], f[idx(Foot::RH)], x);
   return incenter(f[idx(Foot::LF)], f[idx(Foot::LH)], x);
+}
+
+// A forward solution is preferred when its footholds advance this much further in total, m.
+constexpr double kForwardMargin = 0.05;
+
+// Distance (m) from (x, y) to the nearest point whose terrain cost is at most `limit`, searched
+// along 8 directions every `step` up to `range` (`range` if none): the gradient of the terrain
+// boundary (ours). Without it every foothold inside a forbidden band or gap costs exactly the
+// maximum, and CMA-ES sees a plateau with no direction back to the cheap cells. No allocation.
+double distance_to_cheap(const terrain::TerrainModel& terrain, double x, double y, double limit,
+                         double step = 0.01, double range = 0.3) {
+  static constexpr double kDiag = 0.70710678118654752;
+  static constexpr std::array<std::array<double, 2>, 8> kDirs = {{{1, 0},
+                                                                  {-1, 0},
+                                                                  {0, 1},
+                                                                  {0, -1},
+                                                                  {kDiag, kDiag},
+                                                                  {kDiag, -kDiag},
+                                                                  {-kDiag, kDiag},
+                                                                  {-kDiag, -kDiag}}};
+  for (double r = step; r <= range + 1e-12; r += step)
+    for (const auto& d : kDirs)
+      if (terrain.cost(x + r * d[0], y + r * d[1]) <= limit) return r;
+  return range;
+}
+
+// Terrain-aware start points (ours): the heuristic crawl with each swing foothold moved to a
+// cheap cell (cost ≤ `limit`) of its foothold region: the one nearest the nominal foothold
+// (`forward` = false), or the nearest at or ahead of it along `dir` (`forward` = true, to step
+// across a gap rather than stop before it). The footshift does not change the CoM rollout, so
+// one rollout gives every phase's CoM. The near seed keeps a cheap nominal foothold; the forward
+// one snaps every foothold to the region's 2 cm grid. `obstacle`: a foothold region (of the
+// forward seed) holds an expensive cell.
+VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
+                  const PreviewStart& start, const VecX& x_in, const Vec2& dir, double limit,
+                  bool forward, bool* obstacle = nullptr) {
+  if (obstacle) *obstacle = false;
+  VecX x = x_in;
+  preview::Rollout ro;
+  preview::rollout(p, start, x, ro);
+  const double yaw = start.rpy.z();
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  constexpr double kStep = 0.02;
+  for (int i = 0; i < kNumSlots; ++i) {
+    const preview::PhaseRollout& ph = ro[i];
+    if (ph.swing < 0 || ph.duration <= 1e-9) continue;
+    const Vec2 nominal = ph.feet_end[ph.swing];
+    if (!forward && terrain.cost(nominal.x(), nominal.y()) <= limit) continue;
+    const Vec2 base = ph.end.com_pos.head<2>() + shift_to_world(p.stance[ph.swing], yaw);
+    const int k = Layout::footshift(ph.slot);
+    const Vec2 cur(x[k], x[k + 1]);
+    double best = std::numeric_limits<double>::infinity();
+    Vec2 best_shift = cur;
+    const int nx = static_cast<int>(p.footshift.x() / kStep),
+              ny = static_cast<int>(p.footshift.y() / kStep);
+    for (int a = -nx; a <= nx; ++a)
+      for (int b = -ny; b <= ny; ++b) {
+        const Vec2 sh(a * kStep, b * kStep);
+        const Vec2 w = base + Vec2(cy * sh.x() - sy * sh.y(), sy * sh.x() + cy * sh.y());
+        const double along = (w - nominal).dot(dir);
+        if (forward && along < -1e-9) continue;
+        // Cheap with its neighbours (a margin for the tracking error), nearest the nominal.
+        bool ok = terrain.cost(w.x(), w.y()) <= limit;
+        if (!ok && obstacle) *obstacle = true;
+        for (const Vec2& o : {Vec2(kStep, 0), Vec2(-kStep, 0), Vec2(0, kStep), Vec2(0, -kStep)})
+          ok = ok && terrain.cost(w.x() + o.x(), w.y() + o.y()) <= limit;
+        if (!ok) continue;
+        const double d = (sh - cur).squaredNorm();
+        if (d < best) {
+          best = d;
+          best_shift = sh;
+        }
+      }
+    x[k] = best_shift.x();
+    x[k + 1] = best_shift.y();
+  }
+  return x;
 }
 
 }  // namespace
@@ -226,8 +305,11 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
           tc = std::max(tc, terrain_.cost(f.x() + o.x(), f.y() + o.y()));
       terrain += tc;
       max_td = std::max(max_td, tc);
-      if (tc > c_.terrain_threshold)
-        terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold);
+      if (tc > c_.terrain_threshold) {
+        // Plus the distance to the nearest cheap cell (ours): a direction out of a plateau.
+        const double dist = distance_to_cheap(terrain_, f.x(), f.y(), c_.terrain_threshold);
+        terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold) + dist * dist;
+      }
       // Shin keep-out (ours, see CostParams): the terrain along the shin's side of the foot.
       const double z0 = terrain_.height(f.x(), f.y());
       const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
@@ -280,9 +362,15 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
 
 CoupledPlanner::CoupledPlanner(const CoupledParams& params, const terrain::TerrainModel& terrain)
     : params_(params),
+      terrain_(terrain),
       problem_(params.preview, params.cost, terrain),
       warm_(preview::kNumVariables, solver_options(params, false)),
       cold_(preview::kNumVariables, solver_options(params, true)) {}
+
+void CoupledPlanner::reseed(std::uint64_t k) {
+  warm_ = optim::CmaEs(preview::kNumVariables, solver_options(params_, false, k));
+  cold_ = optim::CmaEs(preview::kNumVariables, solver_options(params_, true, k));
+}
 
 CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& command,
                                      const VecX& x0) {
@@ -295,7 +383,28 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   // Warm start: the previous solution as the mean (it is indexed by schedule slot, so the
   // receding horizon's shift is implicit), or the heuristic crawl if that is better; small σ.
   const VecX seed = heuristic_seed(params_.preview, start, command, x0);
-  const VecX& mean = problem_.evaluate(seed) < problem_.evaluate(x0) ? seed : x0;
+  // Terrain-aware variants (ours): swing footholds moved onto the nearest cheap cells, before or
+  // across an obstacle; the cheapest candidate is the mean.
+  const double yaw = start.rpy.z();
+  const Vec2 dir =
+      command.norm() > 1e-9 ? Vec2(command.normalized()) : Vec2(std::cos(yaw), std::sin(yaw));
+  const double limit = 0.5 * params_.cost.terrain_threshold;
+  const PreviewParams& pp = params_.preview;
+  bool obstacle = false;  // an expensive cell in a foothold region
+  const std::array<VecX, 5> candidates = {
+      x0, seed, terrain_seed(pp, terrain_, start, seed, dir, limit, false),
+      terrain_seed(pp, terrain_, start, seed, dir, limit, true, &obstacle),
+      terrain_seed(pp, terrain_, start, x0, dir, limit, false)};
+  int best_c = 0;
+  double best_f = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < static_cast<int>(candidates.size()); ++c) {
+    const double f = problem_.evaluate(candidates[c]);
+    if (f < best_f) {
+      best_f = f;
+      best_c = c;
+    }
+  }
+  const VecX& mean = candidates[best_c];
   const optim::CmaEsResult& warm = warm_.minimize(problem_, mean);
   out.x = warm.best_x;
   out.cost = problem_.breakdown(out.x);
@@ -315,6 +424,30 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     if ((b.feasible() && !out.cost.feasible()) || b.total < out.cost.total) {
       out.x = cold.best_x;
       out.cost = b;
+    }
+  }
+  if (obstacle) {
+    // An expensive cell in a foothold region (ours): a one-cycle horizon prefers shuffling before
+    // a gap or an edge to the costlier cycle that steps across it (MCoT of the faster CoM), and
+    // shuffling leads into states from which no cycle steps across. Optimize from the forward
+    // seed too and keep its solution if it is feasible and steps further along the course (sum
+    // of the new footholds along `dir`) by kForwardMargin.
+    auto advance = [&](const VecX& x) {
+      problem_.evaluate(x);
+      double a = 0.0;
+      for (const preview::PhaseRollout& ph : problem_.last_rollout())
+        if (ph.swing >= 0 && ph.duration > 1e-9) a += ph.feet_end[ph.swing].dot(dir);
+      return a;
+    };
+    VecX fx = warm_.minimize(problem_, candidates[3]).best_x;
+    CostBreakdown fb = problem_.breakdown(fx);
+    if (!fb.feasible()) {
+      fx = cold_.minimize(problem_, fx).best_x;
+      fb = problem_.breakdown(fx);
+    }
+    if (fb.feasible() && (!out.cost.feasible() || advance(fx) > advance(out.x) + kForwardMargin)) {
+      out.x = fx;
+      out.cost = fb;
     }
   }
   out.feasible = out.cost.feasible();
@@ -427,6 +560,7 @@ bool RecedingPlanner::step() {
     ++infeasible_;
     ++holds_;
     ++holds_total_;
+    planner_.reseed(static_cast<std::uint64_t>(holds_total_));
     rest(com, P.hold_duration);
     if (holds_ > P.max_holds) {
       done_ = failed_ = true;

@@ -136,24 +136,27 @@ TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
   RecordProperty("flat_steady_speed_mps", std::to_string(v));
 }
 
-// NOT MET (disabled, the bar is unchanged): every cycle before the gap ends infeasible, the
-// planner holds and gives up; CoM x 0.19 m of 1.45, no fall, max touch-down cost 0.00.
+// NOT MET (disabled, the bar is unchanged): the planner shuffles at the start platform's edge
+// (front feet ≤ 0.55, the first cheap cell past the gap and its 6 cm bands is x 0.91), holds and
+// gives up; CoM x 0.25 m of 1.45, no fall, max touch-down cost 0.27. A cycle that puts a front
+// foot across exists from some states (a large CMA-ES finds one) but costs more than a cycle
+// that stays (MCoT), and the states the shuffling leads to admit no crossing cycle: the CoM must
+// be at x ≥ 0.41 at that touch-down (foothold region ±0.17 m) with the CoP in a triangle whose
+// front corner is the other front foot at ≤ 0.55, shrunk by r = 0.1 m, and the one-cycle horizon
+// does not bring the hind feet forward first.
 TEST(CoupledClosedLoop, DISABLED_CrossesTheTwentyFiveCentimetreGap) {
   expect_course(run_course("gap25", 40.0), "gap25");
 }
 
-// NOT MET (disabled, the bar is unchanged): the front feet stall at the start platform's edge
-// (no feasible cycle onto the first stones), the planner gives up at CoM x 0.34 m of 2.13.
+// NOT MET (disabled, the bar is unchanged): the planner gives up at CoM x 0.60 m of 2.13 (no
+// fall, max touch-down cost 0.10); plan-only it now steps onto the first stones and gives up at
+// CoM x ≈ 1.0 (no feasible cycle from the stones onwards within the budget).
 TEST(CoupledClosedLoop, DISABLED_CrossesTheSteppingStones) {
   expect_course(run_course("stepping_stones", 40.0), "stepping_stones");
 }
 
-// NOT MET (disabled, the bar is unchanged): reaches the goal (x 2.60 m) without falling, 74
-// footholds, 0.078 m/s, but one executed touch-down (RF, 5 cm past the pallet's front edge,
-// planned outside the edge band) has terrain cost 1.0 > 0.8.
-TEST(CoupledClosedLoop, DISABLED_CrossesThePallet) {
-  expect_course(run_course("pallet", 45.0), "pallet");
-}
+// Measured: reaches the goal (x 2.60 m), 66 footholds, 0.084 m/s, max touch-down cost 0.04.
+TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 45.0), "pallet"); }
 
 // Stairs up: to the middle of the 0.42 m top (x 1.76..2.72), all four feet on it.
 // NOT MET (disabled, the bar is unchanged): the plan straddles the stairs' side (right feet on

@@ -155,11 +155,15 @@ class CoupledPlanner {
  public:
   CoupledPlanner(const CoupledParams& params, const terrain::TerrainModel& terrain);
   CycleResult optimize(const PreviewStart& start, const Vec2& command, const VecX& x0);
+  // New random streams (solver seed + k) for both CMA-ES runs: a hold replans from nearly the
+  // same state, and the same stream would find the same infeasible cycle again (ours).
+  void reseed(std::uint64_t k);
   PreviewProblem& problem() { return problem_; }
   const CoupledParams& params() const { return params_; }
 
  private:
   CoupledParams params_;
+  const terrain::TerrainModel& terrain_;
   PreviewProblem problem_;
   optim::CmaEs warm_, cold_;
 };
