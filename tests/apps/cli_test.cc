@@ -2,6 +2,7 @@
 // with exit code 2 and one line that names the problem.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -34,7 +35,8 @@ int count_lines(const std::string& s) {
 }
 
 std::filesystem::path temp_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("quadstep_cli_" + name);
+  auto d = std::filesystem::temp_directory_path() /
+           ("quadstep_cli_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(d);
   return d;
 }

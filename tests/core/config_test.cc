@@ -1,6 +1,7 @@
 #include "quadstep/core/config.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -10,7 +11,8 @@ namespace quadstep {
 namespace {
 
 std::filesystem::path make_config_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / "quadstep_config_test";
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("quadstep_config_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "wbc.yaml") << "gains:\n  kp: 100.0  # test\n  list: [1, 2, 3]\nname: x\n";
   return dir;

@@ -3,6 +3,7 @@
 // slope. Every figure is measured from the simulation (MuJoCo's contact forces and actuator
 // torques), not from what the controller believes.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -31,7 +32,8 @@ eval::ScenarioOptions wbc_options(const std::string& terrain, double duration) {
 
 // A plain 20° slope with the robot standing on it, friction 0.7 (paper Sec. VI-D).
 std::string slope20_file() {
-  const auto path = std::filesystem::temp_directory_path() / "quadstep_slope20.yaml";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("quadstep_slope20_" + std::to_string(getpid()) + ".yaml");
   std::ofstream(path) << R"(name: slope20
 description: a 20 degree slope to stand on
 source: test

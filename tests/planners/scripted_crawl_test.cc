@@ -1,6 +1,7 @@
 #include "quadstep/planners/scripted_crawl.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -232,7 +233,8 @@ TEST(ScriptedCrawl, StandingAndSinusoidPlans) {
 
 TEST(CrawlParams, FromConfigReadsCrawlYaml) {
   // Only crawl.yaml, so other sections being edited cannot break this test.
-  const auto dir = std::filesystem::temp_directory_path() / "quadstep_crawl_config_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("quadstep_crawl_config_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   std::filesystem::copy_file(data_path("config/crawl.yaml"), dir / "crawl.yaml",
                              std::filesystem::copy_options::overwrite_existing);

@@ -15,6 +15,9 @@
 #include "quadstep/terrain/terrain_spec.h"
 #include "quadstep/viz/png.h"
 
+// Per process: ctest runs test cases in parallel processes.
+static std::string noframes_dir() { return "quadstep_noframes_" + std::to_string(getpid()); }
+
 namespace quadstep::sim {
 namespace {
 
@@ -94,10 +97,10 @@ TEST(Renderer, WithoutDisplayIsUnavailableAndQuiet) {
     viz::Image img(3, 3);
     EXPECT_FALSE(renderer.render(world.data(), img));
     EXPECT_EQ(img.width(), 3);
-    FrameWriter frames(renderer, std::filesystem::temp_directory_path() / "quadstep_noframes", 0.1);
+    FrameWriter frames(renderer, std::filesystem::temp_directory_path() / noframes_dir(), 0.1);
     EXPECT_FALSE(frames.maybe_write(world.data()));
     EXPECT_EQ(frames.frames_written(), 0);
-    std::filesystem::remove_all(std::filesystem::temp_directory_path() / "quadstep_noframes");
+    std::filesystem::remove_all(std::filesystem::temp_directory_path() / noframes_dir());
   }
   // A display name that leads nowhere: glfwInit fails, still no crash.
   setenv("DISPLAY", ":987", 1);

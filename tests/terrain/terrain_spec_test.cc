@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>  // types only: the library is opened with dlopen (see MujocoApi)
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -474,7 +475,8 @@ struct MujocoApi {
 // Loads the terrain's MJCF in MuJoCo, then casts rays straight down and compares the hit height
 // with the exact height() (away from edges, where a ray may graze a side face).
 void check_in_mujoco(const MujocoApi& mj, const TerrainSpec& t) {
-  const auto path = std::filesystem::temp_directory_path() / ("qs_terrain_" + t.name() + ".xml");
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("qs_terrain_" + t.name() + "_" + std::to_string(getpid()) + ".xml");
   std::ofstream(path) << t.mjcf_standalone();
   char err[1000] = "";
   mjModel* m = mj.load_xml(path.c_str(), nullptr, err, sizeof(err));
