@@ -56,20 +56,28 @@ TEST(World, StartsWithFeetOnTheGroundOfEveryBuiltInTerrain) {
   }
 }
 
-TEST(World, StandControllerHoldsThePostureOnFlatGround) {
-  const Config cfg = Config::load_default();
-  robot::RobotModel model(robot_xml());
-  const auto terrain = terrain::TerrainSpec::load("flat");
-  World world(terrain, robot_xml());
-  world.reset(model.default_posture());
-  control::StandController ctrl(model, control::JointPdGains::from_config(cfg, "stand"));
+// HyQ at its default posture on flat ground, with the placeholder stand controller.
+struct FlatStand {
+  Config cfg = Config::load_default();
+  robot::RobotModel model{robot_xml()};
+  terrain::TerrainSpec terrain = terrain::TerrainSpec::load("flat");
+  World world{terrain, robot_xml()};
+  control::StandController ctrl{model, control::JointPdGains::from_config(cfg, "stand")};
   Hold hold;
-  Runner runner(world, ctrl, hold);
-  RunOptions opt;
-  opt.duration = 2.0;
-  opt.stop_when_finished = false;
+  FlatStand() { world.reset(model.default_posture()); }
+  RunOptions options(double duration) const {
+    RunOptions opt;
+    opt.duration = duration;
+    opt.stop_when_finished = false;
+    return opt;
+  }
+};
+
+TEST(World, StandControllerHoldsThePostureOnFlatGround) {
+  FlatStand fx;
+  Runner runner(fx.world, fx.ctrl, fx.hold);
   double z_min = 1e9, z_max = -1e9;
-  const RunSummary s = runner.run(opt, [&](const StepSample& st) {
+  const RunSummary s = runner.run(fx.options(2.0), [&](const StepSample& st) {
     z_min = std::min(z_min, st.state.q[2]);
     z_max = std::max(z_max, st.state.q[2]);
   });
@@ -79,40 +87,26 @@ TEST(World, StandControllerHoldsThePostureOnFlatGround) {
   EXPECT_LT(z_max - z_min, 0.05);
   // At rest at the end: feet loaded with about the robot's weight.
   double fz = 0;
-  for (const auto& c : world.foot_contacts()) fz += c.force.z();
-  EXPECT_NEAR(fz, model.total_mass() * 9.81, 0.05 * model.total_mass() * 9.81);
+  for (const auto& c : fx.world.foot_contacts()) fz += c.force.z();
+  const double weight = fx.model.total_mass() * 9.81;
+  EXPECT_NEAR(fz, weight, 0.05 * weight);
 }
 
 TEST(World, RobotWithoutTorquesFallsAndTheLoopStops) {
-  robot::RobotModel model(robot_xml());
-  const auto terrain = terrain::TerrainSpec::load("flat");
-  World world(terrain, robot_xml());
-  world.reset(model.default_posture());
+  FlatStand fx;
   Limp limp;
-  Hold hold;
-  Runner runner(world, limp, hold);
-  RunOptions opt;
-  opt.duration = 5.0;
-  opt.stop_when_finished = false;
-  const RunSummary s = runner.run(opt);
+  Runner runner(fx.world, limp, fx.hold);
+  const RunSummary s = runner.run(fx.options(5.0));
   EXPECT_TRUE(s.fell);
   EXPECT_LT(s.sim_time, 5.0);
 }
 
 TEST(World, PushMovesTheTrunkSideways) {
-  const Config cfg = Config::load_default();
-  robot::RobotModel model(robot_xml());
-  const auto terrain = terrain::TerrainSpec::load("flat");
-  World world(terrain, robot_xml());
-  world.reset(model.default_posture());
-  control::StandController ctrl(model, control::JointPdGains::from_config(cfg, "stand"));
-  Hold hold;
-  Runner runner(world, ctrl, hold);
-  RunOptions opt;
-  opt.duration = 0.4;
-  opt.stop_when_finished = false;
+  FlatStand fx;
+  Runner runner(fx.world, fx.ctrl, fx.hold);
+  RunOptions opt = fx.options(0.4);
   opt.pushes.push_back(Push{0.1, Vec3(0, 150, 0), 0.2});
-  const double y0 = world.state().q[1];
+  const double y0 = fx.world.state().q[1];
   double y_max = y0;
   runner.run(opt, [&](const StepSample& st) { y_max = std::max(y_max, st.state.q[1]); });
   EXPECT_GT(y_max - y0, 0.002);
