@@ -20,6 +20,17 @@ preview:
   # Foothold region (footshift box around the stance frame), x × y, m: paper Sec. VI-A
   # ("from 20 cm × 23.5 cm to 34 cm × 28 cm"), Fig. 7.
   foothold_region: [0.34, 0.28]
+  # What a swing slot's two foothold variables are. "com" = the authors' footshift (foothold =
+  # CoM at the phase end + stance frame + δf; the region above is the variable's box). "liftoff"
+  # = ours: the step from the foot's lift-off position, the region above becomes a constraint
+  # (reach_constraint). The same footholds; with "liftoff" a foothold stays put in the world
+  # while CMA-ES varies the timing and CoP before it, so a 10 cm cheap core of a stone or the
+  # far side of a gap stays hit (measured: tests/planners/coupled_planner_test.cc).
+  foothold_variable: liftoff
+  # Bounds of the "liftoff" step, horizontal frame, m. Ours: a step back of 15 cm to one of 65 cm
+  # (the region's 34 cm plus the CoM travel of one cycle at up to 0.1 m/s), ±25 cm sideways.
+  step_x: [-0.15, 0.65]
+  step_y: 0.25
   # Last part of every swing phase with the four feet down, s. Ours: the WBC ramps a leg's
   # normal force over wbc.contact_ramp.time (0.1 s) after touch-down and before lift-off; the
   # schedule has no stance phase between LH and LF (or RH and RF), so the ramps need this.
@@ -62,7 +73,12 @@ cost:
   reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
     offset: 1000.0          # checked in tests/planners/coupled_planner_test.cc)
-    box: [0.22, 0.20]       # |foot − (CoM + stance frame)| per axis (horizontal frame), m
+    # |foot − (CoM + stance frame)| per axis (horizontal frame), m. Ours, from HyQ's leg IK
+    # with joint limits (RobotModel::leg_ik): every corner of this box is reachable at the
+    # nominal height and with the trunk 4 cm higher; with it 4 cm lower 4 of the 48 corners
+    # fail (HAA limit, foot outwards). The former 0.22 left a 5 mm CoM window for a 38 cm step
+    # across gap25's cheap cells (foothold region 0.17 + reach 0.22 against a 0.385 step).
+    box: [0.30, 0.20]
   shin_constraint:          # ours: HyQ's hind knees point forward, its front knees backward; a
     # hind foot just before a step up (a front foot just after a step down) puts its shin on the
     # edge (measured in closed loop: rh_shin on the pallet and stair edges, feet 9–10 cm before
@@ -76,12 +92,14 @@ solver:
   # linScalingStrategy). The authors ran λ = 1850, σ = 0.85, no iteration limit: 10–15 min per
   # course (paper Sec. VI-A). Ours: a small λ and a generation cap, warm-started from the
   # previous cycle, so one cycle takes a few ms (bench/coupled_bench.cc).
-  lambda: 24                # ours (Hansen's default for n = 26 is 13)
+  # ours (Hansen's default for n = 26 is 13). Measured plan-only over flat, pallet, gap25,
+  # stepping_stones and stairs × 3 seeds: λ 24 reached 11 of 15 goals, λ 64 all 15.
+  lambda: 64
   sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
   max_generations: 120      # ours (warm run)
-  max_generations_retry: 400  # ours (retry, over its IPOP restarts)
-  retry_restarts: 2         # ours: IPOP restarts of the retry (the authors' max_restarts 10)
+  max_generations_retry: 1000  # ours (retry, over its IPOP restarts)
+  retry_restarts: 4         # ours: IPOP restarts of the retry (the authors' max_restarts 10)
   seed: 1
   # Generations between eigendecompositions of C (optim::CmaEsOptions::min_eigen_gap; 0 =
   # Hansen's lazy rule, every generation at n = 26, λ = 24). Ours: one decomposition costs far

@@ -105,9 +105,11 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
     if (ph.swing < 0 || ph.duration <= 1e-9) continue;
     const Vec2 nominal = ph.feet_end[ph.swing];
     if (!forward && terrain.cost(nominal.x(), nominal.y()) <= limit) continue;
-    const Vec2 base = ph.end.com_pos.head<2>() + shift_to_world(p.stance[ph.swing], yaw);
+    const Vec2 com = ph.end.com_pos.head<2>();
+    const Vec2 base = com + shift_to_world(p.stance[ph.swing], yaw);
     const int k = Layout::footshift(ph.slot);
-    const Vec2 cur(x[k], x[k + 1]);
+    // The grid is the foothold region (CoM-relative shifts), whatever the variables are.
+    const Vec2 cur = shift_to_world(nominal - base, -yaw);
     double best = std::numeric_limits<double>::infinity();
     Vec2 best_shift = cur;
     const int nx = static_cast<int>(p.footshift.x() / kStep),
@@ -130,10 +132,13 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
           best_shift = sh;
         }
       }
-    x[k] = best_shift.x();
-    x[k + 1] = best_shift.y();
+    const Vec2 target = base + shift_to_world(best_shift, yaw);
+    x.segment<2>(k) = preview::foothold_variables(p, static_cast<Foot>(ph.swing), com,
+                                                  ph.feet_start[ph.swing], target, yaw);
   }
-  return x;
+  VecX lo, hi;
+  p.bounds(lo, hi);
+  return x.cwiseMax(lo).cwiseMin(hi);
 }
 
 }  // namespace
@@ -151,29 +156,29 @@ VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec
   for (int k = 0; k < kNumSlots; ++k) cycle += x[Layout::duration(k)];
   VecX lo, hi;
   p.bounds(lo, hi);
-  for (int k = 0; k < kNumSlots; ++k)
-    if (Layout::is_swing(k)) {
-      x.segment<2>(Layout::footshift(k)) = 0.5 * cycle * cmd_h;
-      x[Layout::footshift(k) + 1] = 0.0;
-    }
+  // CoP shifts: zero relative to the stabilizing shift (the divergent component ends on the
+  // CoP every phase); CMA-ES moves the CoP into the support regions. The CoM rollout does not
+  // depend on the footholds, so one rollout gives every phase's CoM.
+  for (int k = 0; k < kNumSlots; ++k) x.segment<2>(Layout::cop_shift(k)).setZero();
   preview::Rollout ro;
-  const double omega = std::sqrt(p.gravity / p.body_height);
+  preview::rollout(p, start, x, ro);
   // The body's centre line (horizontal frame): the footholds stay on it while the CoM sways.
   Vec2 centre = Vec2::Zero();
   for (const Vec3& f : start.feet) centre += 0.25 * f.head<2>();
   const double line_y = shift_to_world(centre, -yaw).y();
-  for (int it = 0; it < 4; ++it) {
-    preview::rollout(p, start, x, ro);
-    for (int i = 0; i < kNumSlots; ++i)
-      if (ro[i].swing >= 0) {
-        const Vec2 c_h = shift_to_world(ro[i].end.com_pos.head<2>(), -yaw);
-        x[Layout::footshift(ro[i].slot) + 1] = line_y - c_h.y();
-      }
-    // CoP shifts: zero relative to the stabilizing shift (the divergent component ends on the
-    // CoP every phase); CMA-ES moves the CoP into the support regions.
-    for (int k = 0; k < kNumSlots; ++k) x.segment<2>(Layout::cop_shift(k)).setZero();
+  for (int i = 0; i < kNumSlots; ++i) {
+    const preview::PhaseRollout& ph = ro[i];
+    if (ph.swing < 0) continue;
+    // Stance frame of the touch-down CoM, advanced by half a cycle of the command, on the line.
+    const Vec2 com = ph.end.com_pos.head<2>();
+    const Vec2 c_h = shift_to_world(com, -yaw);
+    const Vec2 shift = Vec2(0.5 * cycle * cmd_h.x(), line_y - c_h.y())
+                           .cwiseMax(-p.footshift)
+                           .cwiseMin(p.footshift);
+    const Vec2 target = com + shift_to_world(p.stance[ph.swing] + shift, yaw);
+    x.segment<2>(Layout::footshift(ph.slot)) = preview::foothold_variables(
+        p, static_cast<Foot>(ph.swing), com, ph.feet_start[ph.swing], target, yaw);
   }
-  (void)omega;
   return x.cwiseMax(lo).cwiseMin(hi);
 }
 
@@ -296,6 +301,12 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     // the maximum) it is a soft-constraint violation.
     if (ph.swing >= 0) {
       const Vec2& f = ph.feet_end[ph.swing];
+      // The foothold region (34 × 28 cm, Fig. 7) around the stance frame of the touch-down CoM:
+      // a bound of the variables for the authors' footshift, a reach violation for the step.
+      if (p_.foothold_variable == preview::PreviewParams::FootholdVariable::kLiftoff)
+        reach_v2 += preview::region_excess(p_, static_cast<Foot>(ph.swing),
+                                           ph.end.com_pos.head<2>(), f, yaw)
+                        .squaredNorm();
       // The cost of the foot's footprint: the highest over its centre and ±footprint in x and y
       // (ours: the foot sphere's radius plus the swing's tracking error lands it there).
       const double e = c_.footprint;
@@ -550,7 +561,8 @@ bool RecedingPlanner::step() {
   const double across = std::clamp(to_goal.dot(perp) / P.approach_time, -P.speed, P.speed);
   const Vec2 command = along * course_dir_ + across * perp;
 
-  const CycleResult res = planner_.optimize(state_, command, x_);
+  last_cycle_ = planner_.optimize(state_, command, x_);
+  const CycleResult& res = last_cycle_;
   cycle_seconds_.push_back(res.seconds);
   cycle_evals_.push_back(res.evaluations);
   retries_ += res.retried ? 1 : 0;
@@ -561,7 +573,13 @@ bool RecedingPlanner::step() {
     ++holds_;
     ++holds_total_;
     planner_.reseed(static_cast<std::uint64_t>(holds_total_));
-    rest(com, P.hold_duration);
+    // Rest where the four feet are in the stance frame (ours): the cycle from rest then starts
+    // from the nominal posture, not from the sideways sway of the phase that failed.
+    Vec2 nominal_com = Vec2::Zero();
+    const double yaw = state_.rpy.z();
+    for (int i = 0; i < kNumLegs; ++i)
+      nominal_com += 0.25 * (state_.feet[i].head<2>() - shift_to_world(P.preview.stance[i], yaw));
+    rest(nominal_com, P.hold_duration);
     if (holds_ > P.max_holds) {
       done_ = failed_ = true;
       return false;

@@ -63,6 +63,18 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   p.swing_duration = pair("swing_duration");
   p.cop_shift = pair("cop_shift");
   p.footshift = pair("foothold_region") / 2.0;
+  const std::string fv = cfg.get<std::string>(s + "foothold_variable");
+  if (fv == "com")
+    p.foothold_variable = FootholdVariable::kCom;
+  else if (fv == "liftoff")
+    p.foothold_variable = FootholdVariable::kLiftoff;
+  else
+    throw_input_error(cfg.file_of(s + "foothold_variable"), 0, s + "foothold_variable",
+                      "'" + fv + "' is not one of: com, liftoff");
+  p.step_x = pair("step_x");
+  p.step_y = cfg.get_positive(s + "step_y");
+  if (!(p.step_x[0] < p.step_x[1]))
+    throw_input_error(cfg.file_of(s + "step_x"), 0, s + "step_x", "needs min < max");
   p.load_transfer = cfg.get_positive(s + "load_transfer");
   p.stability_margin = cfg.get_positive(s + "stability_margin");
   p.step_height = cfg.get_positive(s + "step_height");
@@ -96,8 +108,14 @@ void PreviewParams::bounds(VecX& lower, VecX& upper) const {
     lower.segment<2>(Layout::cop_shift(k)) = -cop_shift;
     upper.segment<2>(Layout::cop_shift(k)) = cop_shift;
     if (Layout::is_swing(k)) {
-      lower.segment<2>(Layout::footshift(k)) = -footshift;
-      upper.segment<2>(Layout::footshift(k)) = footshift;
+      const int f = Layout::footshift(k);
+      if (foothold_variable == FootholdVariable::kCom) {
+        lower.segment<2>(f) = -footshift;
+        upper.segment<2>(f) = footshift;
+      } else {
+        lower.segment<2>(f) = Vec2(step_x[0], -step_y);
+        upper.segment<2>(f) = Vec2(step_x[1], step_y);
+      }
     }
   }
 }
@@ -112,10 +130,26 @@ VecX PreviewParams::nominal() const {
 
 // ---------------------------------------------------------------- rollout
 
-Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& footshift_h,
-                 double yaw) {
+Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
+                 const Vec2& v, double yaw) {
   // Authors: CoM at the end of the phase + stance posture + footshift (horizontal frame).
-  return com_xy + rotate(p.stance[idx(f)] + footshift_h, yaw);
+  if (p.foothold_variable == PreviewParams::FootholdVariable::kCom)
+    return com_xy + rotate(p.stance[idx(f)] + v, yaw);
+  // Ours: lift-off position + step (horizontal frame).
+  return liftoff_xy + rotate(v, yaw);
+}
+
+Vec2 foothold_variables(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
+                        const Vec2& target_xy, double yaw) {
+  if (p.foothold_variable == PreviewParams::FootholdVariable::kCom)
+    return rotate(target_xy - com_xy, -yaw) - p.stance[idx(f)];
+  return rotate(target_xy - liftoff_xy, -yaw);
+}
+
+Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& foothold_xy,
+                   double yaw) {
+  const Vec2 off = rotate(foothold_xy - com_xy, -yaw) - p.stance[idx(f)];
+  return (off.cwiseAbs() - p.footshift).cwiseMax(0.0);
 }
 
 Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration) {
@@ -149,7 +183,7 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref
     s = ph.end;
     if (ph.swing >= 0)
       feet[ph.swing] = foothold_xy(p, static_cast<Foot>(ph.swing), s.com_pos.head<2>(),
-                                   x.segment<2>(Layout::footshift(ph.slot)), yaw);
+                                   feet[ph.swing], x.segment<2>(Layout::footshift(ph.slot)), yaw);
     ph.feet_end = feet;
   }
 }

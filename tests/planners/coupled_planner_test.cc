@@ -108,7 +108,12 @@ TEST(CoupledPlanner, TerrainBoundaryAtEightyPercent) {
   prob.set_start(s);
   prob.set_command(Vec2(0.1, 0.0));
   VecX x = params().preview.nominal();
-  x[Layout::footshift(2)] = 0.0;  // LF nominal: x ≈ 0.63 + travel, in the gap (0.60–0.85)
+  // LF at the stance-frame point of its touch-down CoM: x ≈ 0.63 + travel, in the gap (0.60–0.85).
+  preview::Rollout ro;
+  preview::rollout(params().preview, s, x, ro);
+  x.segment<2>(Layout::footshift(2)) = preview::foothold_variables(
+      params().preview, Foot::LF, ro[2].end.com_pos.head<2>(), s.feet[idx(Foot::LF)].head<2>(),
+      ro[2].end.com_pos.head<2>() + params().preview.stance[idx(Foot::LF)], 0.0);
   const CostBreakdown b = prob.breakdown(x);
   EXPECT_GT(b.max_touchdown_cost, 0.8);
   EXPECT_GT(b.terrain_violation, 0.0);
@@ -148,10 +153,9 @@ TEST(CoupledPlanner, CostEvaluationAllocatesNothing) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
-// NOT MET YET (disabled, the bar is unchanged): plan-only steady-state speed measured 0.1105 m/s
-// (bar 0.09–0.11; course average 0.093 m/s, one hold); the leg-IK reach check passes. In closed
-// loop (tests/eval/coupled_closed_loop_test.cc) the executed steady speed is 0.1086 m/s.
-TEST(CoupledPlanner, DISABLED_WalksFlatGroundAtTheCommandedSpeedWithinReach) {
+// Flat ground: the steady-state speed against the command, and kinematic reach of every planned
+// stance foot.
+TEST(CoupledPlanner, WalksFlatGroundAtTheCommandedSpeedWithinReach) {
   RecedingPlanner* rp = nullptr;
   const CourseReport r = plan_course("flat", &rp);
   ASSERT_TRUE(r.reached);
@@ -195,10 +199,9 @@ TEST(CoupledPlanner, DISABLED_WalksFlatGroundAtTheCommandedSpeedWithinReach) {
   EXPECT_EQ(r.holds, 0);
 }
 
-// NOT MET YET (disabled, the bar is unchanged): plan-only reaches the goal on pallet and stairs
-// (max touch-down cost 0.00; 0.68 s / 1.18 s of planning) but holds and gives up on gap25 and
-// stepping_stones (no feasible cycle across the gap / onto the first stones).
-TEST(CoupledPlanner, DISABLED_PlansEveryCourseToTheGoalOnCheapFootholds) {
+// Plan-only on the exact terrain of the four obstacle courses: the goal is reached and every
+// touch-down is below the terrain boundary (80 % of the maximum cost).
+TEST(CoupledPlanner, PlansEveryCourseToTheGoalOnCheapFootholds) {
   for (const char* name : {"gap25", "stepping_stones", "pallet", "stairs"}) {
     const CourseReport r = plan_course(name);
     EXPECT_TRUE(r.reached) << name;

@@ -21,6 +21,13 @@ robot::RobotModel& hyq() {
 
 PreviewParams params() { return PreviewParams::from_config(Config::load_default(), hyq()); }
 
+// The authors' foothold variables (footshift from the stance frame of the touch-down CoM).
+PreviewParams authors_params() {
+  PreviewParams p = params();
+  p.foothold_variable = PreviewParams::FootholdVariable::kCom;
+  return p;
+}
+
 PreviewStart standing(const PreviewParams& p, const terrain::TerrainModel& t) {
   PreviewStart s;
   s.com_pos = Vec3(0.0, 0.0, p.body_height);
@@ -46,7 +53,7 @@ TEST(PreviewSchedule, SixPhasesTwentySixVariables) {
     n += Layout::is_swing(k) ? 5 : 3;
   }
   EXPECT_EQ(n, kNumVariables);
-  const PreviewParams p = params();
+  const PreviewParams p = authors_params();
   VecX lo, hi;
   p.bounds(lo, hi);
   // Foothold region 34 × 28 cm (paper Sec. VI-A); zero-duration stance phases allowed.
@@ -79,7 +86,7 @@ TEST(PreviewModel, StanceFrameIsTheDefaultPosture) {
 }
 
 TEST(PreviewModel, RolloutMatchesCartTableAndPlacesFootholds) {
-  const PreviewParams p = params();
+  const PreviewParams p = authors_params();
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
   const PreviewStart s = standing(p, flat);
   VecX x = p.nominal();
@@ -106,6 +113,52 @@ TEST(PreviewModel, RolloutMatchesCartTableAndPlacesFootholds) {
   rollout(p, s2, x, ro);
   EXPECT_EQ(ro[0].swing, idx(Foot::RH));
   EXPECT_EQ(ro[2].swing, -1);
+}
+
+TEST(PreviewModel, LiftoffStepVariablesPlaceTheSameFootholds) {
+  // Ours: the step from the lift-off position. Its box is the step range, the foothold region
+  // becomes region_excess; both variable kinds map to the same world foothold.
+  PreviewParams p = params();
+  p.foothold_variable = PreviewParams::FootholdVariable::kLiftoff;
+  VecX lo, hi;
+  p.bounds(lo, hi);
+  EXPECT_NEAR(lo[Layout::footshift(2)], p.step_x[0], 1e-12);
+  EXPECT_NEAR(hi[Layout::footshift(2)], p.step_x[1], 1e-12);
+  EXPECT_NEAR(hi[Layout::footshift(2) + 1], p.step_y, 1e-12);
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  PreviewStart s = standing(p, flat);
+  s.rpy.z() = 0.3;  // a yawed horizontal frame
+  VecX x = p.nominal();
+  x[Layout::footshift(1)] = 0.2;
+  x[Layout::footshift(1) + 1] = -0.05;
+  Rollout ro;
+  rollout(p, s, x, ro);
+  const Vec2 liftoff = s.feet[idx(Foot::LH)].head<2>();
+  const Vec2 f = ro[1].feet_end[idx(Foot::LH)];
+  const double c = std::cos(0.3), sn = std::sin(0.3);
+  EXPECT_NEAR((f - liftoff - Vec2(c * 0.2 + sn * 0.05, sn * 0.2 - c * 0.05)).norm(), 0.0, 1e-12);
+  // The CoM does not depend on the foothold variables.
+  VecX x2 = x;
+  x2[Layout::footshift(1)] = -0.1;
+  Rollout ro2;
+  rollout(p, s, x2, ro2);
+  EXPECT_NEAR((ro2[5].end.com_pos - ro[5].end.com_pos).norm(), 0.0, 1e-15);
+  // Round trip through the inverse, for both kinds.
+  const Vec2 com = ro[1].end.com_pos.head<2>();
+  for (auto kind :
+       {PreviewParams::FootholdVariable::kCom, PreviewParams::FootholdVariable::kLiftoff}) {
+    p.foothold_variable = kind;
+    const Vec2 v = foothold_variables(p, Foot::LH, com, liftoff, f, 0.3);
+    EXPECT_NEAR((foothold_xy(p, Foot::LH, com, liftoff, v, 0.3) - f).norm(), 0.0, 1e-12);
+  }
+  // The region: a foothold 0.05 m past the front of the LH region exceeds it by 0.05 in x.
+  const Vec2 edge = com + Vec2(c * (p.stance[idx(Foot::LH)].x() + p.footshift.x() + 0.05) -
+                                   sn * p.stance[idx(Foot::LH)].y(),
+                               sn * (p.stance[idx(Foot::LH)].x() + p.footshift.x() + 0.05) +
+                                   c * p.stance[idx(Foot::LH)].y());
+  const Vec2 ex = region_excess(p, Foot::LH, com, edge, 0.3);
+  EXPECT_NEAR(ex.x(), 0.05, 1e-12);
+  EXPECT_NEAR(ex.y(), 0.0, 1e-12);
 }
 
 TEST(PreviewModel, ZeroDurationPhasesChangeNothing) {
@@ -150,7 +203,7 @@ TEST(PreviewModel, SupportPlaneAttitude) {
 }
 
 TEST(PreviewModel, AppendPhaseBuildsSwingWithClearanceAndLimitedAttitude) {
-  const PreviewParams p = params();
+  const PreviewParams p = authors_params();
   const terrain::TerrainSpec stairs = terrain::TerrainSpec::load("stairs");
   PreviewStart s = standing(p, stairs);
   // Move the start so the LF swing crosses the first riser (x = 0.80).

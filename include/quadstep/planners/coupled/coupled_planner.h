@@ -206,6 +206,8 @@ class RecedingPlanner {
   const std::vector<std::pair<double, Vec2>>& cop_path() const { return cop_path_; }
   // Support polygon (stance feet, xy) of every committed preview phase.
   const std::vector<std::vector<Vec2>>& support_polygons() const { return polygons_; }
+  // The last optimized cycle (its cost terms say why a cycle was infeasible).
+  const CycleResult& last_cycle() const { return last_cycle_; }
   int holds() const { return holds_total_; }
   int infeasible_cycles() const { return infeasible_; }
   int retries() const { return retries_; }
@@ -225,6 +227,7 @@ class RecedingPlanner {
   double last_commit_start_ = 0.0;
   bool done_ = false, failed_ = false;
   int holds_ = 0, holds_total_ = 0, infeasible_ = 0, retries_ = 0;
+  CycleResult last_cycle_;
   std::vector<double> cycle_seconds_;
   std::vector<long> cycle_evals_;
   std::vector<Touchdown> touchdowns_;

@@ -59,6 +59,18 @@ struct PreviewParams {
   Vec2 swing_duration{0.5, 0.9};   // s, including the load transfer below
   Vec2 cop_shift{0.25, 0.25};      // |δp_x|, |δp_y| bound, m
   Vec2 footshift{0.17, 0.14};      // |δf| half-extents of the foothold region (34 × 28 cm), m
+  // What the two foothold variables of a swing slot are (see foothold_xy):
+  //  kCom     — the authors' footshift: foothold = CoM at the phase end + stance frame + δf, the
+  //             variable's box is the foothold region;
+  //  kLiftoff — ours: the step from the foot's lift-off position, foothold = lift-off + δs; the
+  //             foothold region is then a constraint of the cost (region_excess), not a box.
+  // The same footholds either way; kLiftoff keeps a foothold fixed in the world while CMA-ES
+  // varies the timing and the CoP of the phases before it (the CoM at touch-down), so a small
+  // cheap target (a stone, the far side of a gap) stays hit while the body motion is searched.
+  enum class FootholdVariable { kCom, kLiftoff };
+  FootholdVariable foothold_variable = FootholdVariable::kCom;
+  Vec2 step_x{-0.15, 0.65};  // kLiftoff: bounds of δs_x (horizontal frame), m
+  double step_y = 0.25;      // kLiftoff: |δs_y| bound, m
   // End of every swing phase kept with all four feet down, s (the WBC's contact ramp).
   double load_transfer = 0.1;
   // Stability margin r (7) and the angular accelerations it allows (x = roll, y = pitch), rad/s².
@@ -122,9 +134,19 @@ Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration);
 void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref<const VecX>& x,
              Rollout& out);
 
-// Foothold xy of foot `f` for a CoM at `com_xy` and a footshift (horizontal frame).
-Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& footshift_h,
-                 double yaw);
+// Foothold xy of foot `f` from its two decision variables `v` (horizontal frame), for a CoM at
+// `com_xy` at the end of the swing phase and the foot's lift-off position `liftoff_xy`
+// (PreviewParams::foothold_variable says which one anchors it).
+Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
+                 const Vec2& v, double yaw);
+// The inverse: the decision variables that put foot `f` at `target_xy`.
+Vec2 foothold_variables(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
+                        const Vec2& target_xy, double yaw);
+// How far (per axis of the horizontal frame, ≥ 0) a foothold lies outside its foothold region
+// around the stance-frame point of the CoM at touch-down (Fig. 7). Zero by construction for kCom
+// within its bounds.
+Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& foothold_xy,
+                   double yaw);
 
 // ---- geometry (support polygon, support plane) ----
 
