@@ -114,3 +114,32 @@ terrain:
       # its edges being exact.
       height: 0.10
       window: 0.08
+
+loop:
+  # The map in the closed loop (include/quadstep/mapping/terrain_pipeline.h, src/eval/scenario.cc).
+  # Simulated seconds between scans [s]. Ours: the paper updates the map online while walking
+  # (Sec. III) without a number we could use; our measured scan + insert + update takes
+  # 12–17 ms (`quadstep map`, bench/mapping_bench.cc), so one scan per 0.2–0.5 s of simulated
+  # time is a reasonable choice. 0.25 s: the robot moves 2.5 cm at 0.1 m/s between scans (about
+  # one cell) and a crawl phase (~0.6 s) sees at least two scans.
+  scan_period: 0.25
+  # Scanning before the first plan, standing at the start [s of simulated time, scans at the
+  # sensor rate]. Ours: one period of the 1 Hz pan/tilt sweep covers the whole strip the sensor
+  # can see (to about 1.8 m ahead of the base, see sensor.tilt_deg); one scan covers a 58° wedge.
+  start_scan_time: 1.0
+  # The ground under the standing robot, which the sensor never sees (its view starts about
+  # 0.1 m ahead of the front feet, and the hind feet step first): the plane through the four
+  # foot contacts over their rectangle grown by start_floor_margin [m], put into the map as
+  # points before the first plan. Proprioception, as elevation_mapping's planar floor initializer
+  # (initialize_elevation_map / initialization_method 0, ETH's elevation_mapping, a flat
+  # 1.2 m x 1.8 m submap at the footprint). The margin is ours: 0.05 m (foot radius + 3 cm)
+  # keeps the patch within x ±0.42, y ±0.38 m at HyQ's stance, inside every start platform
+  # (gap25's is x ±0.60, y ±0.40; 0.10 m already put floor beyond its side); their 1.2 x 1.8 m
+  # submap would reach past it.
+  start_floor: true
+  start_floor_margin: 0.05
+  # The planner's view of the map (mapping::PlanningMap): a point within this distance [m] (±x,
+  # ±y) of an unknown cell costs the maximum. Ours: the paper's 4 cm foothold inaccuracy
+  # (Sec. III-A 1); unknown ground next to a foothold may be a drop the sensor could not see
+  # (the occluded strip beside a platform is wider than terrain.features.drop.window at range).
+  unknown_margin: 0.04

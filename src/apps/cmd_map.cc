@@ -18,6 +18,7 @@
 #include "quadstep/mapping/depth_sensor.h"
 #include "quadstep/mapping/occupancy_map.h"
 #include "quadstep/mapping/terrain_map.h"
+#include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/viz/grid_image.h"
 
 namespace quadstep::apps {
@@ -32,15 +33,6 @@ struct MapOptions {
   std::string config_dir;
   std::vector<std::string> sets;
 };
-
-mapping::TerrainMapParams terrain_map_params(const Config& cfg, const terrain::TerrainSpec& t) {
-  mapping::TerrainMapParams p = mapping::TerrainMapParams::from_config(cfg);
-  // The course's own min_allowed_height (terrains/*.yaml) unless the config sets one.
-  if (!cfg.has("mapping.terrain.features.height_deviation.min_allowed_height") &&
-      t.min_allowed_height())
-    p.cost.height_deviation.min_allowed_height = *t.min_allowed_height();
-  return p;
-}
 
 // One layer as a picture with its colour bar, the robot's base and a legend.
 void write_layer(const mapping::TerrainMap& map, mapping::Layer layer, double scale_to_unit,
@@ -106,32 +98,25 @@ void add_map_command(CLI::App& app) {
     so.log = false;
     eval::Scenario scenario(so, cfg);
     const terrain::TerrainSpec& spec = scenario.terrain();
-    mapping::DepthSensor sensor(mapping::DepthSensorParams::from_config(cfg));
-    mapping::OccupancyMap occ(mapping::OccupancyMapParams::from_config(cfg));
-    mapping::TerrainMap map(terrain_map_params(cfg, spec));
-    mapping::PointCloud cloud;
+    // The closed loop's mapping chain (mapping::TerrainPipeline), scanning at the sensor rate.
+    mapping::TerrainPipelineParams pp = mapping::TerrainPipelineParams::from_config(cfg, &spec);
+    pp.scan_period = 1.0 / pp.sensor.rate_hz;
+    mapping::TerrainPipeline pipeline(pp);
+    const mapping::TerrainMap& map = pipeline.map();
     std::vector<double> ms;
-    double next_scan = 0.0;
+    ms.reserve(static_cast<size_t>(opt.scan_time * pp.sensor.rate_hz) + 2);
     Vec2 base = Vec2::Zero();
-    long points = 0;
     const auto result = scenario.run([&](const sim::StepSample& s) {
-      if (s.state.t + 1e-9 < next_scan) return;
-      next_scan += sensor.period();
       const mapping::Pose pose = mapping::base_pose_from_q(s.state.q);
+      if (!pipeline.maybe_scan(s.world.model(), s.world.data(), pose, pose, s.state.t)) return;
       base = pose.position.head<2>();
-      const auto t0 = std::chrono::steady_clock::now();
-      map.move_to(pose.position.x(), pose.position.y());
-      sensor.scan(s.world.model(), s.world.data(), pose, s.state.t, cloud);
-      occ.insert(cloud);
-      map.update(occ);
-      ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      points += static_cast<long>(cloud.points.size());
+      ms.push_back(pipeline.last_scan_ms());
     });
+    const long points = pipeline.points();
     if (ms.empty()) throw_input_error("--scan-time", 0, "", "too short for one scan");
 
     // The exact terrain's layers over the same area, the oracle.
-    mapping::TerrainMap exact(terrain_map_params(cfg, spec));
+    mapping::TerrainMap exact(pp.terrain);
     exact.shift_to(map.origin_ix(), map.origin_iy());
     exact.fill_from_model(spec);
 
@@ -154,7 +139,7 @@ void add_map_command(CLI::App& app) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
     std::printf("%s: %zu scans of %d rays in %.1f s (%.0f points/scan, fell=%s)\n",
-                spec.name().c_str(), ms.size(), sensor.rays(), opt.scan_time,
+                spec.name().c_str(), ms.size(), pipeline.sensor().rays(), opt.scan_time,
                 static_cast<double>(points) / ms.size(), result.metrics.fell ? "true" : "false");
     std::printf("scan + insert + update: median %.1f ms, max %.1f ms\n", sorted[sorted.size() / 2],
                 sorted.back());

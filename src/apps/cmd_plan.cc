@@ -1,11 +1,18 @@
-// `quadstep plan`: the coupled planner (Sec. IV) alone, on the exact terrain, from the standing
-// start to the goal: writes plan.json (phases, footholds, CoP path, planning times) and a top
-// view (costmap, footholds, CoM and CoP paths, support polygons) as PNG.
+// `quadstep plan`: the coupled planner (Sec. IV) alone, from the standing start to the goal:
+// writes plan.json (phases, footholds, CoP path, planning times) and a top view (costmap,
+// footholds, CoM and CoP paths, support polygons) as PNG.
+// --map exact plans on the exact terrain; --map sensed on the terrain map sensed from the
+// standing start (eval::Scenario: one pan/tilt sweep, mapping.loop.start_scan_time). Plan-only
+// does not move the robot, so that map is all it gets: ground beyond the sensor's reach (about
+// 1.8 m ahead of the base) stays unknown, unknown cells are forbidden footholds, and a goal
+// beyond it is not reached (the planner holds and gives up). The closed loop (`quadstep run
+// --map sensed`) scans as it walks.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -14,6 +21,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/eval/scenario.h"
+#include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/viz/grid_image.h"
 
@@ -27,6 +35,7 @@ struct PlanOptions {
   std::string config_dir;
   std::vector<std::string> sets;
   std::optional<double> goal_x;
+  std::string map = "exact";
 };
 
 double median(std::vector<double> v) {
@@ -47,9 +56,11 @@ void write_atomic(const std::filesystem::path& file, const std::string& text) {
   std::filesystem::rename(tmp, file);
 }
 
-// The top view: the exact costmap (Sec. III-A) sampled on a 2 cm grid around the plan.
-void write_top_view(const terrain::TerrainSpec& t, const planners::coupled::RecedingPlanner& rp,
-                    const std::filesystem::path& file) {
+// The top view: the costmap the plan was made on (Sec. III-A; exact or sensed, unknown cells
+// shown as unknown) sampled on a 2 cm grid around the plan.
+void write_top_view(const terrain::TerrainSpec& t, const terrain::TerrainModel& planned_on,
+                    const std::string& map_name, const planners::coupled::RecedingPlanner& rp,
+                    const Vec2& goal, const std::filesystem::path& file) {
   const plan::MotionPlan& plan = rp.plan();
   std::vector<Vec2> com;
   for (double s = plan.t_start(); s <= plan.t_end(); s += 0.05) {
@@ -62,8 +73,8 @@ void write_top_view(const terrain::TerrainSpec& t, const planners::coupled::Rece
     lo = lo.cwiseMin(p - Vec2(0.8, 0.8));
     hi = hi.cwiseMax(p + Vec2(0.8, 0.8));
   }
-  lo.x() = std::min(lo.x(), t.goal().x() - 0.8);
-  hi.x() = std::max(hi.x(), t.goal().x() + 0.8);
+  lo.x() = std::min(lo.x(), goal.x() - 0.8);
+  hi.x() = std::max(hi.x(), goal.x() + 0.8);
   const double res = 0.02;
   viz::GridLayer g;
   g.nx = static_cast<int>((hi.x() - lo.x()) / res) + 1;
@@ -71,12 +82,20 @@ void write_top_view(const terrain::TerrainSpec& t, const planners::coupled::Rece
   g.origin = lo;
   g.resolution = res;
   std::vector<float> values(static_cast<size_t>(g.nx) * g.ny);
+  // Outside the exact terrain's extent its cost (1) is drawn; the sensed map's unknown cells
+  // (also cost 1 to the planner) are drawn as unknown.
+  const bool sensed = map_name == "sensed";
   for (int iy = 0; iy < g.ny; ++iy)
-    for (int ix = 0; ix < g.nx; ++ix)
-      values[iy * g.nx + ix] = static_cast<float>(t.cost(lo.x() + ix * res, lo.y() + iy * res));
+    for (int ix = 0; ix < g.nx; ++ix) {
+      const double x = lo.x() + ix * res, y = lo.y() + iy * res;
+      values[iy * g.nx + ix] = !sensed || planned_on.known(x, y)
+                                   ? static_cast<float>(planned_on.cost(x, y))
+                                   : std::numeric_limits<float>::quiet_NaN();
+    }
   g.values = values;
-  viz::GridImage img(g, {viz::ColorMap::kGreyCost, 0, 1},
-                     {t.name() + ": coupled plan (Sec. IV) on the exact costmap", "cost"});
+  viz::GridImage img(
+      g, {viz::ColorMap::kGreyCost, 0, 1},
+      {t.name() + ": coupled plan (Sec. IV) on the " + map_name + " costmap", "cost"});
   for (const auto& poly : rp.support_polygons()) img.polygon(poly, viz::colors::kGreen, 0.04, 1.0);
   img.path(com, viz::colors::kBlue, 2.0);
   std::vector<Vec2> cop;
@@ -85,12 +104,16 @@ void write_top_view(const terrain::TerrainSpec& t, const planners::coupled::Rece
   for (const auto& td : rp.touchdowns())
     img.marker(td.pos.head<2>(), td.cost < 0.8 ? viz::colors::kPurple : viz::colors::kRed,
                viz::Marker::kDisc, 7.0);
-  img.marker(t.goal(), viz::colors::kRed, viz::Marker::kCross, 14.0);
-  img.legend({{"support polygons", viz::colors::kGreen},
-              {"CoM path", viz::colors::kBlue},
-              {"CoP path", viz::colors::kOrange},
-              {"footholds", viz::colors::kPurple, true, viz::Marker::kDisc},
-              {"goal", viz::colors::kRed, true, viz::Marker::kCross}});
+  img.marker(goal, viz::colors::kRed, viz::Marker::kCross, 14.0);
+  std::vector<viz::LegendEntry> legend = {
+      {"support polygons", viz::colors::kGreen},
+      {"CoM path", viz::colors::kBlue},
+      {"CoP path", viz::colors::kOrange},
+      {"footholds", viz::colors::kPurple, true, viz::Marker::kDisc},
+      {"goal", viz::colors::kRed, true, viz::Marker::kCross}};
+  if (sensed)
+    legend.push_back({"unknown (cost 1)", viz::kUnknownColor, true, viz::Marker::kSquare});
+  img.legend(legend);
   img.write_png(file);
 }
 
@@ -99,7 +122,8 @@ void write_top_view(const terrain::TerrainSpec& t, const planners::coupled::Rece
 void add_plan_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "plan",
-      "Plan a whole course with the coupled planner on the exact terrain (no simulation): "
+      "Plan a whole course with the coupled planner on the exact terrain or the map sensed from "
+      "the standing start (no simulation): "
       "writes plan.json, plan.png (costmap, footholds, CoM/CoP paths, support polygons) and "
       "the planning times");
   static PlanOptions opt;
@@ -109,6 +133,11 @@ void add_plan_command(CLI::App& app) {
                   "Built-in terrain name (see `quadstep terrains`) or a YAML file")
       ->required();
   cmd->add_option("--goal", opt.goal_x, "World x of the goal, m (default: the terrain's goal)");
+  cmd->add_option("--map", opt.map,
+                  "Terrain to plan on: exact (ground truth) or sensed (the terrain map sensed "
+                  "from the standing start; plan-only cannot walk, so nothing beyond the "
+                  "sensor's reach is known)")
+      ->capture_default_str();
   cmd->add_option("--out", opt.out_dir, "Output folder")->capture_default_str();
   cmd->add_option("--config", opt.config_dir,
                   "Parameter folder (default: config/ of the data root)");
@@ -124,13 +153,26 @@ void add_plan_command(CLI::App& app) {
     so.terrain = opt.terrain;
     so.controller = "stand";
     so.log = false;
+    so.map = opt.map;
     eval::Scenario sc(so, cfg);
     const terrain::TerrainSpec& t = sc.terrain();
+    const terrain::TerrainModel& planned_on = sc.planning_terrain();
     const planners::CrawlStart s = sc.crawl_start();
     const auto params = planners::coupled::CoupledParams::from_config(cfg, sc.model());
     const Vec2 goal(opt.goal_x.value_or(t.goal().x()), t.goal().y());
     planners::coupled::RecedingPlanner rp(
-        params, t, planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet), goal);
+        params, planned_on, planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet),
+        goal);
+    // Plan-only cannot walk: a goal the start's scans did not reach cannot be planned to.
+    if (sc.pipeline() && !planned_on.known(goal.x(), goal.y())) {
+      double x = s.com.x();
+      while (x < goal.x() && planned_on.known(x + 0.02, goal.y())) x += 0.02;
+      std::printf(
+          "note: the goal (x %.2f m) is beyond the map sensed from the start (known to x %.2f m "
+          "along y = %.2f): plan-only cannot reach it; use --goal or `quadstep run --map "
+          "sensed`\n",
+          goal.x(), x, goal.y());
+    }
     const auto t0 = std::chrono::steady_clock::now();
     rp.plan_all();
     const double total =
@@ -140,18 +182,30 @@ void add_plan_command(CLI::App& app) {
     nlohmann::json j;
     j["terrain"] = t.name();
     j["planner"] = "coupled";
+    j["map"] = opt.map;
+    if (const auto* pipe = sc.pipeline())
+      j["map_scans"] = {{"scans", pipe->scans()},
+                        {"mean_ms", pipe->total_scan_ms() / std::max(1, pipe->scans())},
+                        {"max_ms", pipe->max_scan_ms()}};
     j["reached_goal"] = rp.reached_goal();
     j["goal"] = vec(goal);
     j["holds"] = rp.holds();
     j["infeasible_cycles"] = rp.infeasible_cycles();
     j["duration_s"] = rp.plan().duration();
-    double max_cost = 0;
+    // Each foothold's cost on the map it was planned on and on the exact terrain.
+    double max_cost = 0, max_exact = 0;
     for (const auto& td : rp.touchdowns()) {
-      j["footholds"].push_back(
-          {{"t", td.t}, {"foot", idx(td.foot)}, {"pos", vec(td.pos)}, {"cost", td.cost}});
+      const double exact = t.cost(td.pos.x(), td.pos.y());
+      j["footholds"].push_back({{"t", td.t},
+                                {"foot", idx(td.foot)},
+                                {"pos", vec(td.pos)},
+                                {"cost", td.cost},
+                                {"exact_cost", exact}});
       max_cost = std::max(max_cost, td.cost);
+      max_exact = std::max(max_exact, exact);
     }
     j["max_touchdown_cost"] = max_cost;
+    j["max_touchdown_exact_cost"] = max_exact;
     for (const auto& ph : rp.plan().phases()) {
       nlohmann::json p{{"t_start", ph.t_start}, {"duration", ph.duration}};
       for (Foot f : kFeet) {
@@ -171,13 +225,19 @@ void add_plan_command(CLI::App& app) {
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);
     write_atomic(dir / "plan.json", j.dump(2));
-    write_top_view(t, rp, dir / "plan.png");
+    write_top_view(t, planned_on, opt.map, rp, goal, dir / "plan.png");
+    if (const auto* pipe = sc.pipeline())
+      std::printf("map: sensed from the standing start, %d scans, mean %.1f ms, max %.1f ms\n",
+                  pipe->scans(), pipe->total_scan_ms() / std::max(1, pipe->scans()),
+                  pipe->max_scan_ms());
+    else
+      std::printf("map: exact terrain\n");
     std::printf(
-        "%s: reached_goal=%d footholds=%zu max touch-down cost %.2f holds=%d duration %.1f s; "
-        "planning: %zu cycles, median %.2f ms, max %.2f ms, total %.3f s -> %s/plan.json, "
-        "plan.png\n",
-        t.name().c_str(), rp.reached_goal(), rp.touchdowns().size(), max_cost, rp.holds(),
-        rp.plan().duration(), ms.size(), median(ms),
+        "%s: map=%s reached_goal=%d footholds=%zu max touch-down cost %.2f (exact %.2f) holds=%d "
+        "duration %.1f s; planning: %zu cycles, median %.2f ms, max %.2f ms, total %.3f s -> "
+        "%s/plan.json, plan.png\n",
+        t.name().c_str(), opt.map.c_str(), rp.reached_goal(), rp.touchdowns().size(), max_cost,
+        max_exact, rp.holds(), rp.plan().duration(), ms.size(), median(ms),
         ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), total, opt.out_dir.c_str());
   });
 }

@@ -88,6 +88,10 @@ void add_run(CLI::App& app) {
   cmd->add_option("--duration", opt.duration, "Simulated seconds (upper bound)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--map", opt.map,
+                  "Terrain of the coupled planner: exact (ground truth) or sensed (the terrain "
+                  "map built from the depth sensor while it walks, config/mapping.yaml loop.*)")
+      ->capture_default_str();
   cmd->add_option("--goal", goal, "Goal x in metres (default: the terrain's goal)");
   cmd->add_option("--push", pushes, "Push on the trunk: T,FX,FY,DURATION (s, N, N, s); repeatable");
   cmd->add_option("--wbc-rate", wbc_rate,
@@ -125,6 +129,11 @@ void add_run(CLI::App& app) {
     });
     eval::write_run_outputs(out_dir, r.metrics, r.csv);
     print_metrics_line(r.metrics);
+    if (r.map.scans > 0)
+      std::printf(
+          "map: sensed, %d scans (%d standing at the start), scan + update mean %.1f ms, "
+          "max %.1f ms\n",
+          r.map.scans, r.map.start_scans, r.map.mean_scan_ms, r.map.max_scan_ms);
     std::printf("wrote %s/metrics.json and log.csv", out_dir.c_str());
     if (!no_pictures && !r.csv.empty()) {
       eval::write_run_pictures(out_dir, r.csv, scenario.terrain(),

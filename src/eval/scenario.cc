@@ -5,6 +5,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
+#include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/plan/motion_plan.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/sim/runner.h"
@@ -19,6 +20,27 @@ class HoldReference final : public sim::ReferenceSource {
     ref = plan::Reference{};
   }
   bool finished(double) const override { return false; }
+};
+
+// The sensed map in the loop: scans on the pipeline's schedule (every scan_period of simulated
+// time, from the true base pose: the state estimate is ground truth) before it asks the wrapped
+// source for the reference, so a replan in that call sees the latest map.
+class ScanningSource final : public sim::ReferenceSource {
+ public:
+  ScanningSource(sim::ReferenceSource& inner, mapping::TerrainPipeline& pipeline,
+                 const sim::World& world)
+      : inner_(inner), pipeline_(pipeline), world_(world) {}
+  void reference(const control::RobotState& s, plan::Reference& ref) override {
+    const mapping::Pose pose = mapping::base_pose_from_q(s.q);
+    pipeline_.maybe_scan(world_.model(), world_.data(), pose, pose, s.t);
+    inner_.reference(s, ref);
+  }
+  bool finished(double t) const override { return inner_.finished(t); }
+
+ private:
+  sim::ReferenceSource& inner_;
+  mapping::TerrainPipeline& pipeline_;
+  const sim::World& world_;
 };
 
 }  // namespace
@@ -49,6 +71,42 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
                       "unknown planner '" + opt.planner + "' (choose: none, scripted, coupled)");
   if ((opt.planner == "scripted" || opt.planner == "coupled") && opt.controller != "wbc")
     throw_input_error("--planner", 0, "", "the " + opt.planner + " planner needs --controller wbc");
+  if (opt.map != "exact" && opt.map != "sensed")
+    throw_input_error("--map", 0, "", "unknown map '" + opt.map + "' (choose: exact, sensed)");
+
+  // The sensed map: the floor under the feet and a scan from the standing start before anything
+  // plans. The robot is at rest in its start pose, so standing there for start_scan_time while
+  // the pan/tilt unit sweeps is scanning the unchanged scene at the sweep's times (the physics is
+  // not stepped; the run still starts at t = 0).
+  if (opt.map == "sensed") {
+    pipeline_ = std::make_unique<mapping::TerrainPipeline>(
+        mapping::TerrainPipelineParams::from_config(cfg, &terrain_));
+    const control::RobotState s = world_->state();
+    const mapping::Pose base = mapping::base_pose_from_q(s.q);
+    // The floor under the feet first (mapping.loop.start_floor): the sensor never sees it.
+    if (pipeline_->params().start_floor) {
+      FootArray<Vec3> contacts = crawl_start().feet;
+      for (Vec3& c : contacts) c.z() -= model_->foot_radius();
+      pipeline_->initialize_floor(contacts, base);
+    }
+    start_scans_ = pipeline_->scan_standing(world_->model(), world_->data(), base, s.t,
+                                            pipeline_->params().start_scan_time);
+  }
+}
+
+const terrain::TerrainModel& Scenario::planning_terrain() const {
+  if (pipeline_) return pipeline_->planning_map();
+  return terrain_;
+}
+
+MapStats Scenario::map_stats() const {
+  MapStats m;
+  if (!pipeline_) return m;
+  m.start_scans = start_scans_;
+  m.scans = pipeline_->scans();
+  m.mean_scan_ms = m.scans > 0 ? pipeline_->total_scan_ms() / m.scans : 0.0;
+  m.max_scan_ms = pipeline_->max_scan_ms();
+  return m;
 }
 
 Scenario::~Scenario() = default;
@@ -71,16 +129,19 @@ void Scenario::set_plan(plan::MotionPlan plan) {
 
 ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& observer) {
   // The coupled planner (Sec. IV-B) on a receding horizon: it replans from the predicted state
-  // while the committed phase executes, on the exact terrain (TerrainSpec).
+  // while the committed phase executes, on the exact terrain (TerrainSpec) or the sensed map.
   std::unique_ptr<planners::coupled::CoupledReferenceSource> coupled;
   if (!have_plan_ && opt_.planner == "coupled") {
     const planners::CrawlStart s = crawl_start();
     const auto params = planners::coupled::CoupledParams::from_config(cfg_, *model_);
     const Vec2 goal(opt_.goal_x.value_or(terrain_.goal().x()), terrain_.goal().y());
     coupled = std::make_unique<planners::coupled::CoupledReferenceSource>(
-        params, terrain_, planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet), goal);
+        params, planning_terrain(),
+        planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet), goal);
   }
-  // The reference: a given plan, the scripted crawl to the goal, or (WBC) standing still.
+  // The reference: a given plan, the scripted crawl to the goal, or (WBC) standing still. The
+  // scripted crawl keeps the exact terrain with either map (it is the WBC's test reference, not
+  // a terrain-aware planner); so does the WBC itself (contact normals).
   if (!have_plan_ && !coupled && opt_.controller == "wbc") {
     const planners::ScriptedCrawl crawl(planners::CrawlParams::from_config(cfg_));
     if (opt_.planner == "scripted") {
@@ -96,7 +157,11 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   sim::ReferenceSource& chosen = coupled      ? static_cast<sim::ReferenceSource&>(*coupled)
                                  : have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan)
                                               : hold;
-  sim::ReferenceSource& source = wrap_ ? wrap_(chosen) : chosen;
+  sim::ReferenceSource& wrapped = wrap_ ? wrap_(chosen) : chosen;
+  // Outermost, so a test's wrapper still receives the planner's own source.
+  std::unique_ptr<ScanningSource> scanning;
+  if (pipeline_) scanning = std::make_unique<ScanningSource>(wrapped, *pipeline_, *world_);
+  sim::ReferenceSource& source = scanning ? *scanning : wrapped;
 
   sim::RunOptions run;
   run.duration = opt_.duration;
@@ -119,6 +184,7 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   out.metrics.controller = controller_->name();
   out.metrics.planner = opt_.planner;
   out.csv = recorder.csv();
+  out.map = map_stats();
   return out;
 }
 

@@ -2,6 +2,16 @@
 // A scenario: one closed-loop run from names and numbers (terrain, controller, planner, goal,
 // pushes), as the CLI and the closed-loop tests use it. Builds the world, the controller's own
 // robot model, the controller and the reference, runs, and measures.
+//
+// The terrain the coupled planner plans on (`map`): "exact" hands it the TerrainSpec (ground
+// truth); "sensed" builds a mapping::TerrainPipeline, puts the floor under the standing feet into
+// it (mapping.loop.start_floor: the sensor never sees under the robot), scans the course from the
+// standing start (mapping.loop.start_scan_time of the pan/tilt sweep) before the first plan, scans
+// every mapping.loop.scan_period of simulated time during the run (before the reference source is
+// asked for the next reference, so each replan sees the latest map) and hands the planner the
+// sensed mapping::TerrainMap (as a mapping::PlanningMap). Unknown cells of the map cost 1
+// (TerrainMap::cost), above the planner's 0.8 terrain boundary, and so does ground within
+// mapping.loop.unknown_margin of one: a foothold the sensor has not seen is forbidden.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -14,7 +24,12 @@
 #include "quadstep/plan/reference_source.h"
 #include "quadstep/planners/scripted_crawl.h"
 #include "quadstep/robot/robot_model.h"
+#include "quadstep/terrain/terrain_model.h"
 #include "quadstep/terrain/terrain_spec.h"
+
+namespace quadstep::mapping {
+class TerrainPipeline;
+}
 
 namespace quadstep::eval {
 
@@ -27,11 +42,20 @@ struct ScenarioOptions {
   std::optional<double> control_rate_hz;  // default: sim.control_rate_hz
   std::vector<sim::Push> pushes;
   bool log = true;
+  std::string map = "exact";  // terrain of the coupled planner: exact (TerrainSpec) | sensed
+};
+
+// The sensed map's figures of a run (map = "sensed"; all zero otherwise).
+struct MapStats {
+  int start_scans = 0;  // while standing at the start, before the first plan
+  int scans = 0;        // all of them, the start's included
+  double mean_scan_ms = 0.0, max_scan_ms = 0.0;  // wall time of sense + insert + update
 };
 
 struct ScenarioResult {
   RunMetrics metrics;
   std::string csv;
+  MapStats map;
 };
 
 class Scenario {
@@ -56,7 +80,13 @@ class Scenario {
   sim::World& world() { return *world_; }
   robot::RobotModel& model() { return *model_; }
   control::Controller& controller() { return *controller_; }
+  // The exact terrain (ground truth: the scene, the WBC, the scripted crawl, the metrics).
   const terrain::TerrainSpec& terrain() const { return terrain_; }
+  // The terrain the coupled planner uses: the exact terrain, or the sensed map's PlanningMap.
+  const terrain::TerrainModel& planning_terrain() const;
+  // The mapping chain (map = "sensed"), else nullptr.
+  const mapping::TerrainPipeline* pipeline() const { return pipeline_.get(); }
+  MapStats map_stats() const;
   const plan::MotionPlan& plan() const { return plan_; }
 
  private:
@@ -70,6 +100,8 @@ class Scenario {
   bool have_plan_ = false;
   SourceWrapper wrap_;
   double control_rate_hz_ = 250.0;
+  std::unique_ptr<mapping::TerrainPipeline> pipeline_;
+  int start_scans_ = 0;
 };
 
 // Scenario(options, config).run().
