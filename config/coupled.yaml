@@ -80,12 +80,19 @@ cost:
     # across gap25's cheap cells (foothold region 0.17 + reach 0.22 against a 0.385 step).
     box: [0.30, 0.20]
   shin_constraint:          # ours: HyQ's hind knees point forward, its front knees backward; a
-    # hind foot just before a step up (a front foot just after a step down) puts its shin on the
-    # edge (measured in closed loop: rh_shin on the pallet and stair edges, feet 9–10 cm before
-    # them). The terrain within `length` on the shin's side of a foothold may rise at most
-    # `step` above it; the excess counts as a terrain-boundary violation.
+    # hind foot before a step up (a front foot after a step down) puts its shin on the edge.
+    # Two checks, each shortfall a terrain-boundary violation:
+    # (1) at touch-down, the terrain within `length` on the shin's side of the foothold rises at
+    #     most `step` above it (measured in closed loop: rh_shin on the pallet and stair edges
+    #     with the feet 9–10 cm before them; rf_shin on the pallet's far edge 12 cm behind);
     length: 0.15            # m
     step: 0.06              # m
+    # (2) at every phase end, every foot's shin, sampled at `samples` points from the foot to
+    #     its knee (leg IK/FK at the foot's offset from its stance point: a hind foot 0.3 m
+    #     behind has its knee 0.31 m ahead and 0.16 m above it), stays `clearance` above the
+    #     terrain (measured: rh_shin on the pallet edge with the foot 0.2–0.3 m behind it).
+    clearance: 0.03         # m: the shin capsule's radius (0.02) plus a centimetre
+    samples: 3
 
 solver:
   # CMA-ES (optim::CmaEs, box bounds, linear scaling of each box to [0, 10] as the authors'

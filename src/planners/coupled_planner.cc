@@ -201,8 +201,10 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   const auto reach = cfg.get_list(c + "reach_constraint.box", 2);
   p.cost.reach_box = Vec2(reach[0], reach[1]);
   p.cost.shin_length = cfg.get_positive(c + "shin_constraint.length");
-  p.cost.footprint = cfg.get<double>(c + "terrain_constraint.footprint");
   p.cost.shin_step = cfg.get_positive(c + "shin_constraint.step");
+  p.cost.shin_clearance = cfg.get_positive(c + "shin_constraint.clearance");
+  p.cost.shin_samples = std::max(1, cfg.get<int>(c + "shin_constraint.samples"));
+  p.cost.footprint = cfg.get<double>(c + "terrain_constraint.footprint");
   const std::string s = "coupled.solver.";
   p.solver.lambda = cfg.get<int>(s + "lambda");
   p.solver.sigma_warm = cfg.get_positive(s + "sigma_warm");
@@ -321,7 +323,8 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
         const double dist = distance_to_cheap(terrain_, f.x(), f.y(), c_.terrain_threshold);
         terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold) + dist * dist;
       }
-      // Shin keep-out (ours, see CostParams): the terrain along the shin's side of the foot.
+      // Touch-down shin keep-out (ours, see CostParams): the terrain on the shin's side of the
+      // new foothold (ahead of a hind foot, behind a front one) rises at most shin_step.
       const double z0 = terrain_.height(f.x(), f.y());
       const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
       for (int k = 1; k <= 3 && std::isfinite(z0); ++k) {
@@ -333,13 +336,28 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
 
     // Leg reach (ours): every foot at the phase end within a box around its stance-frame point
     // (the foothold region bounds only the touch-down; the body keeps moving afterwards).
+    // Shin keep-out (ours, see CostParams): every foot's shin, foot → knee, above the terrain.
     const Vec2 c = ph.end.com_pos.head<2>();
+    // Ground under each foot (the shin's start).
+    std::array<double, kNumLegs> ground_z;
+    for (int l = 0; l < kNumLegs; ++l)
+      ground_z[l] = terrain_.height(ph.feet_end[l].x(), ph.feet_end[l].y());
     for (int l = 0; l < kNumLegs; ++l) {
-      const Vec2 w = ph.feet_end[l] - c;
+      const Vec2& f = ph.feet_end[l];
+      const Vec2 w = f - c;
       const Vec2 off = Vec2(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()) - p_.stance[l];
       for (int a = 0; a < 2; ++a) {
         const double v = std::abs(off[a]) - c_.reach_box[a];
         if (v > 0) reach_v2 += v * v;
+      }
+      const double z0 = ground_z[l];
+      if (!std::isfinite(z0)) continue;  // unknown: the foothold cost already forbids it
+      const Vec2 knee = p_.knee(l, off.x(), 0.0);
+      for (int k = 1; k <= c_.shin_samples; ++k) {
+        const double u = static_cast<double>(k) / c_.shin_samples;
+        const double ground = terrain_.height(f.x() + u * knee.x() * cy, f.y() + u * knee.x() * sy);
+        const double shortfall = ground + c_.shin_clearance - (z0 + p_.foot_radius + u * knee.y());
+        if (shortfall > 0.0) terrain_v2 += shortfall * shortfall;
       }
     }
   }

@@ -93,9 +93,33 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   model.update(q, VecV::Zero());
   const Vec3 com_in_base = model.com_position() - model.base_position();
   for (Foot f : kFeet) p.stance[idx(f)] = (model.default_foot_in_base(f) - com_in_base).head<2>();
+  // Knee offsets over the foot's offset from its stance point (leg IK from the default posture).
+  for (Foot f : kFeet) {
+    const Vec3 nominal_foot = model.default_foot_in_base(f);
+    for (int iz = 0; iz < kKneeNz; ++iz)
+      for (int ix = 0; ix < kKneeNx; ++ix) {
+        Vec3 q_leg = model.default_posture().segment<3>(3 * idx(f));
+        const Vec3 foot =
+            nominal_foot + Vec3(-kKneeRangeX + ix * kKneeStep, 0.0, -kKneeRangeZ + iz * kKneeStep);
+        model.leg_ik(f, foot, q_leg);  // out of reach: the closest solution, still a shin
+        const Vec3 knee = model.knee_in_base(f, q_leg) - model.leg_fk(f, q_leg);
+        p.knee_offset[idx(f)][iz * kKneeNx + ix] = Vec2(knee.x(), knee.z());
+      }
+  }
   p.max_angular_acceleration = preview::max_angular_acceleration(
       model.centroidal_inertia(), model.total_mass(), p.stability_margin, p.gravity);
   return p;
+}
+
+Vec2 PreviewParams::knee(int foot, double dx, double dz) const {
+  const double u = std::clamp((dx + kKneeRangeX) / kKneeStep, 0.0, kKneeNx - 1.0);
+  const double v = std::clamp((dz + kKneeRangeZ) / kKneeStep, 0.0, kKneeNz - 1.0);
+  const int i = std::min(static_cast<int>(u), kKneeNx - 2);
+  const int k = std::min(static_cast<int>(v), kKneeNz - 2);
+  const double a = u - i, b = v - k;
+  const auto& t = knee_offset[foot];
+  return (1 - b) * ((1 - a) * t[k * kKneeNx + i] + a * t[k * kKneeNx + i + 1]) +
+         b * ((1 - a) * t[(k + 1) * kKneeNx + i] + a * t[(k + 1) * kKneeNx + i + 1]);
 }
 
 void PreviewParams::bounds(VecX& lower, VecX& upper) const {

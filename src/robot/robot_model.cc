@@ -248,7 +248,15 @@ Vec3 RobotModel::leg_fk(Foot f, const Vec3& q_leg) const {
   return haa_origin_[l] + Vec3(-z, -side_sign_[l] * x * s1, -x * c1);
 }
 
-// Derivatives of the expression above.
+Vec3 RobotModel::knee_in_base(Foot f, const Vec3& q_leg) const {
+  const int l = idx(f);
+  const double s1 = std::sin(q_leg[0]), c1 = std::cos(q_leg[0]);
+  const double x = l_hip_ + l_thigh_ * std::cos(q_leg[1]);
+  const double z = l_thigh_ * std::sin(q_leg[1]);
+  return haa_origin_[l] + Vec3(-z, -side_sign_[l] * x * s1, -x * c1);
+}
+
+// Derivatives of leg_fk.
 Mat3 RobotModel::leg_jacobian(Foot f, const Vec3& q_leg) const {
   const int l = idx(f);
   const double sd = side_sign_[l];

@@ -57,9 +57,9 @@ RunSummary Runner::run(const RunOptions& opt,
     const Vec3 rpy = matrix_to_rpy(R);
     const double ground = world_.terrain().height(s.q[0], s.q[1]);
     const double base_h = s.q[2] - (std::isfinite(ground) ? ground : 0.0);
-    if (world_.body_contact()) {
+    if (const std::string touched = world_.body_contact_description(); !touched.empty()) {
       out.fell = true;
-      out.stop_reason = "trunk or shin touched the terrain";
+      out.stop_reason = "trunk or shin touched the terrain: " + touched;
     } else if (base_h < opt.fall_min_base_height) {
       out.fell = true;
       out.stop_reason = "base too low";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -205,7 +206,9 @@ void World::cache_foot_contacts() {
   }
 }
 
-bool World::body_contact() const {
+bool World::body_contact() const { return !body_contact_description().empty(); }
+
+std::string World::body_contact_description() const {
   for (int i = 0; i < d_->ncon; ++i) {
     const mjContact& c = d_->contact[i];
     for (int g : {c.geom1, c.geom2}) {
@@ -213,10 +216,16 @@ bool World::body_contact() const {
       if (body < first_robot_body_) continue;  // a terrain (world) geom
       bool is_foot = false;
       for (Foot f : kFeet) is_foot |= (g == foot_geom_[idx(f)]);
-      if (!is_foot) return true;
+      if (!is_foot) {
+        const char* name = mj_id2name(m_, mjOBJ_BODY, body);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s at (%.3f, %.3f, %.3f)", name ? name : "body", c.pos[0],
+                      c.pos[1], c.pos[2]);
+        return buf;
+      }
     }
   }
-  return false;
+  return {};
 }
 
 bool World::diverged() const {

@@ -37,6 +37,10 @@ struct CourseRun {
   std::vector<ExecutedTouchdown> touchdowns;
   // Executed CoM x at each touch-down (for the steady speed).
   std::vector<double> com_x_at_td;
+  // The simulated CoM x every step, and the planner's committed touch-downs (their times mark
+  // the walking part of the run).
+  std::vector<std::pair<double, double>> com_x;
+  std::vector<planners::coupled::Touchdown> planned;
   eval::RunMetrics metrics;
 };
 
@@ -66,6 +70,7 @@ CourseRun run_course(const std::string& terrain, double duration,
   CourseRun out;
   out.goal_x = goal_x.value_or(sc.terrain().goal().x());
   FootArray<bool> was_in_contact{true, true, true, true};
+  FootArray<double> lift_off{-1e9, -1e9, -1e9, -1e9};
   const terrain::TerrainSpec& t = sc.terrain();
   std::vector<double> cycle_seconds;
   const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
@@ -74,10 +79,16 @@ CourseRun run_course(const std::string& terrain, double duration,
       cycle_seconds = coupled->planner().cycle_seconds();
     }
     if (coupled) out.planner_reached = coupled->planner().reached_goal();
-    // A touch-down: a foot's first contact after it was in the air.
+    if (coupled && coupled->planner().touchdowns().size() != out.planned.size())
+      out.planned = coupled->planner().touchdowns();
+    out.com_x.emplace_back(s.state.t, s.world.com_position().x());
+    // A touch-down: a foot's first contact after at least kMinAir in the air (a contact that
+    // flickers off for a few steps in stance is not a new foothold).
+    constexpr double kMinAir = 0.1;
     for (Foot f : kFeet) {
       const bool c = s.world.foot_contacts()[idx(f)].active;
-      if (c && !was_in_contact[idx(f)]) {
+      if (!c && was_in_contact[idx(f)]) lift_off[idx(f)] = s.state.t;
+      if (c && !was_in_contact[idx(f)] && s.state.t - lift_off[idx(f)] >= kMinAir) {
         const Vec3 p = s.world.foot_position(f);
         out.touchdowns.push_back({s.state.t, f, p, t.cost(p.x(), p.y())});
         out.com_x_at_td.push_back(s.world.com_position().x());
@@ -128,9 +139,15 @@ void expect_course(const CourseRun& r, const std::string& name) {
 TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
   const CourseRun r = run_course("flat", 40.0);
   expect_course(r, "flat");
-  ASSERT_GT(r.touchdowns.size(), 10u);
-  const size_t a = 3, b = r.touchdowns.size() - 4;
-  const double v = (r.com_x_at_td[b] - r.com_x_at_td[a]) / (r.touchdowns[b].t - r.touchdowns[a].t);
+  ASSERT_GT(r.planned.size(), 10u);
+  // The walking part: from the 4th planned touch-down to the 4th last (as the plan-only test),
+  // speed of the simulated CoM over it.
+  const double ta = r.planned[3].t, tb = r.planned[r.planned.size() - 4].t;
+  auto com_at = [&](double t) {
+    const auto it = std::lower_bound(r.com_x.begin(), r.com_x.end(), std::make_pair(t, -1e9));
+    return it == r.com_x.end() ? r.com_x.back().second : it->second;
+  };
+  const double v = (com_at(tb) - com_at(ta)) / (tb - ta);
   std::printf("flat steady speed %.4f m/s\n", v);
   EXPECT_NEAR(v, 0.1, 0.01);
   RecordProperty("flat_steady_speed_mps", std::to_string(v));

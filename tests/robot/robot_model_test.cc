@@ -281,6 +281,29 @@ TEST(RobotModel, LegKinematicsMatchMujoco) {
   }
 }
 
+// The analytic knee (leg_fk without the shin) is MuJoCo's lowerleg body origin (the KFE axis).
+TEST(RobotModel, KneeMatchesMujoco) {
+  RobotModel& rm = model();
+  const mjModel* m = rm.mj_model();
+  mjData* d = mj_makeData(m);
+  std::mt19937 rng(11);
+  const char* names[kNumLegs] = {"lf_lowerleg", "rf_lowerleg", "lh_lowerleg", "rh_lowerleg"};
+  for (int trial = 0; trial < 20; ++trial) {
+    const State s = random_state(rng, rm);
+    for (int i = 0; i < m->nq; ++i) d->qpos[i] = s.q[i];
+    mj_kinematics(m, d);
+    const Mat3 R = Quat(s.q[3], s.q[4], s.q[5], s.q[6]).normalized().toRotationMatrix();
+    for (Foot f : kFeet) {
+      const int b = mj_name2id(m, mjOBJ_BODY, names[idx(f)]);
+      ASSERT_GE(b, 0);
+      const Vec3 knee_world(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
+      const Vec3 knee_base = R.transpose() * (knee_world - Vec3(s.q[0], s.q[1], s.q[2]));
+      EXPECT_LT((rm.knee_in_base(f, s.q.segment<3>(7 + 3 * idx(f))) - knee_base).norm(), 1e-9);
+    }
+  }
+  mj_deleteData(d);
+}
+
 // IK round trip near the stance; far targets are reported unreachable.
 TEST(RobotModel, LegIkRoundTrip) {
   RobotModel& rm = model();

@@ -51,6 +51,8 @@ class World {
   Vec3 com_position() const;
   // True if a robot geom other than a foot touches the terrain (trunk or shin on the ground).
   bool body_contact() const;
+  // The first such contact, for a report: "<body> at (x, y, z)" (empty if none).
+  std::string body_contact_description() const;
   // Whether the state holds NaN/Inf (MuJoCo diverged).
   bool diverged() const;
 

@@ -50,13 +50,19 @@ struct CostParams {
   double footprint = 0.03;
   double max_pendulum_length = 0.65;  // ‖x − p‖ upper bound (14), m
   double max_lean = 0.25;             // atan(|x − p|_xy / h) per axis (14), rad
-  Vec2 reach_box{0.22, 0.12};         // stance foot offset from its stance-frame point, m
+  Vec2 reach_box{0.30, 0.20};         // stance foot offset from its stance-frame point, m
   // Shin keep-out (ours): HyQ's hind knees point forward and its front knees backward, so a
   // hind foot just before a step up (a front foot just after a step down) puts its shin on the
-  // edge. Within `shin_length` ahead of a hind foothold (behind a front one) the terrain may
-  // rise at most `shin_step` above the foothold; the excess is a terrain_boundary violation.
+  // edge. Two checks, both terrain_boundary violations:
+  //  - at touch-down: within `shin_length` ahead of a hind foothold (behind a front one) the
+  //    terrain rises at most `shin_step` above it (tuned in closed loop on the pallet/stairs);
+  //  - at every phase end, for every foot: the shin (foot → knee at the foot's offset from its
+  //    stance point, PreviewParams::knee) sampled at `shin_samples` points stays
+  //    `shin_clearance` above the terrain (a stretched hind leg has its knee 0.3 m ahead).
   double shin_length = 0.15;
   double shin_step = 0.06;
+  double shin_clearance = 0.03;
+  int shin_samples = 3;
 };
 
 // The terms of one evaluation (unweighted where a "violation" is named).

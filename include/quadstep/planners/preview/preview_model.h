@@ -82,6 +82,18 @@ struct PreviewParams {
   double clearance = 0.08;
   int clearance_samples = 16;
 
+  // Shin geometry (ours, for the shin keep-out of the cost): the knee's offset from the foot
+  // (along the heading, up) as a function of the foot's offset from its stance-frame point along
+  // the heading (dx) and in height (dz: lower = the leg stretched), trunk level at its nominal
+  // height; a grid every kKneeStep over ±kKneeRangeX × ±kKneeRangeZ (leg IK + FK of RobotModel).
+  // HyQ's hind knees point forward, its front knees backward: a hind foot 0.3 m behind its
+  // stance point has its knee 0.31 m ahead of it.
+  static constexpr double kKneeStep = 0.05, kKneeRangeX = 0.40, kKneeRangeZ = 0.20;
+  static constexpr int kKneeNx = 17, kKneeNz = 9;
+  FootArray<std::array<Vec2, kKneeNx * kKneeNz>> knee_offset{};
+  // The knee offset for a foot at (dx, dz) from its stance point (bilinear, clamped to the grid).
+  Vec2 knee(int foot, double dx, double dz) const;
+
   // Reads config/coupled.yaml ("coupled.preview.*") and the robot's kinematic data (stance
   // frame, centroidal inertia, mass). Updates `model` at its default posture.
   static PreviewParams from_config(const Config& cfg, robot::RobotModel& model);
