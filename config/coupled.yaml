@@ -35,6 +35,12 @@ preview:
   # normal force over wbc.contact_ramp.time (0.1 s) after touch-down and before lift-off; the
   # schedule has no stance phase between LH and LF (or RH and RF), so the ramps need this.
   load_transfer: 0.1
+  # Trunk height limit (ours): each hip (HFE axis) within this fraction of the leg's full length
+  # (the straightest knee in its joint range, 0.67 m for HyQ) of its foot; the trunk is lowered
+  # where the support-plane height would stretch a leg further. Measured in closed loop on the
+  # stairs: with the trunk pitched 0.2 rad the hind legs reached the knee limit and lifted off.
+  # The default posture uses 0.50 m (75 %).
+  max_leg_extension: 0.9
   # Stability margin r of eq. (7) and the CoP constraint (13), m: paper Sec. VI-A/B (0.1 m).
   stability_margin: 0.1
   # Swing apex above the higher end point, m: authors' FootSplinePatternGenerator step_height.

@@ -580,6 +580,18 @@ bool RecedingPlanner::step() {
   const Vec2 command = along * course_dir_ + across * perp;
 
   last_cycle_ = planner_.optimize(state_, command, x_);
+  // A cautious cycle before a hold (ours): if no cycle at the commanded speed is feasible, one at
+  // half the speed, then one in place. A one-cycle horizon can steer into states from which the
+  // full-speed cycle (a long step across a gap) is out of reach while a shorter one that brings
+  // the feet back under the body still is; holding there would replan the same state again.
+  for (double scale : {0.5, 0.0}) {
+    if (last_cycle_.feasible) break;
+    CycleResult slow = planner_.optimize(state_, scale * command, x_);
+    slow.seconds += last_cycle_.seconds;
+    slow.evaluations += last_cycle_.evaluations;
+    slow.retried = true;
+    last_cycle_ = std::move(slow);
+  }
   const CycleResult& res = last_cycle_;
   cycle_seconds_.push_back(res.seconds);
   cycle_evals_.push_back(res.evaluations);

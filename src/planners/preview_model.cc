@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "quadstep/core/math.h"
 #include "quadstep/robot/robot_model.h"
 
 namespace quadstep::planners::preview {
@@ -106,6 +107,20 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
         p.knee_offset[idx(f)][iz * kKneeNx + ix] = Vec2(knee.x(), knee.z());
       }
   }
+  // Hips and the leg length limit (the straightest knee within its joint range).
+  double full_length = std::numeric_limits<double>::infinity();
+  for (Foot f : kFeet) {
+    const Vec3 q0 = model.default_posture().segment<3>(3 * idx(f));
+    const Vec3 hip = model.hip_in_base(f, q0);
+    p.hip_from_com[idx(f)] = hip - com_in_base;
+    const int kfe = 3 * idx(f) + 2;
+    Vec3 straight = q0;
+    straight[2] = std::abs(model.joint_min()[kfe]) < std::abs(model.joint_max()[kfe])
+                      ? model.joint_min()[kfe]
+                      : model.joint_max()[kfe];
+    full_length = std::min(full_length, (model.leg_fk(f, straight) - hip).norm());
+  }
+  p.max_leg_length = cfg.get_positive(s + "max_leg_extension") * full_length;
   p.max_angular_acceleration = preview::max_angular_acceleration(
       model.centroidal_inertia(), model.total_mass(), p.stability_margin, p.gravity);
   return p;
@@ -120,6 +135,20 @@ Vec2 PreviewParams::knee(int foot, double dx, double dz) const {
   const auto& t = knee_offset[foot];
   return (1 - b) * ((1 - a) * t[k * kKneeNx + i] + a * t[k * kKneeNx + i + 1]) +
          b * ((1 - a) * t[(k + 1) * kKneeNx + i] + a * t[(k + 1) * kKneeNx + i + 1]);
+}
+
+double PreviewParams::max_com_height(const Vec2& com_xy, const Vec3& rpy,
+                                     const FootArray<Vec3>& feet) const {
+  const Mat3 R = rpy_to_matrix(rpy);
+  double z_max = std::numeric_limits<double>::infinity();
+  for (int l = 0; l < kNumLegs; ++l) {
+    // Hip at CoM height 0; |hip + (0, 0, z) − foot| ≤ L ⇔ z ≤ foot_z − hip_z + √(L² − d²).
+    const Vec3 hip = Vec3(com_xy.x(), com_xy.y(), 0.0) + R * hip_from_com[l];
+    const double d2 = (hip.head<2>() - feet[l].head<2>()).squaredNorm();
+    const double L2 = max_leg_length * max_leg_length;
+    z_max = std::min(z_max, feet[l].z() - hip.z() + std::sqrt(std::max(L2 - d2, 0.0)));
+  }
+  return z_max;
 }
 
 void PreviewParams::bounds(VecX& lower, VecX& upper) const {
@@ -325,8 +354,6 @@ void append_phase(const PreviewParams& p, const terrain::TerrainModel& terrain,
   // that plane, each change limited so its rest-to-rest cubic stays under ω̇_max (6Δ/T² ≤ ω̇).
   const Vec3 plane = fit_plane(feet_end);
   const State e = model.end();
-  const double z_end = plane.x() * e.com_pos.x() + plane.y() * e.com_pos.y() + plane.z() -
-                       p.foot_radius + p.body_height;
   const double t_move = ph.swing >= 0 ? T - p.load_transfer : T;
   const Vec2 rp_target = plane_roll_pitch(plane, yaw);
   Vec3 rpy_end = state.rpy;
@@ -334,6 +361,12 @@ void append_phase(const PreviewParams& p, const terrain::TerrainModel& terrain,
     const double limit = p.max_angular_acceleration[a] * t_move * t_move / 6.0;
     rpy_end[a] = state.rpy[a] + std::clamp(rp_target[a] - state.rpy[a], -limit, limit);
   }
+  // The trunk height above the support plane, lowered where a leg would be stretched beyond
+  // max_leg_length (ours: with the trunk pitched on the stairs the hind legs reach their knee
+  // limit and lift off; measured in closed loop).
+  const double z_end = std::min(plane.x() * e.com_pos.x() + plane.y() * e.com_pos.y() + plane.z() -
+                                    p.foot_radius + p.body_height,
+                                p.max_com_height(e.com_pos.head<2>(), rpy_end, feet_end));
 
   // The CoM xy of a (sub)phase: the quintic with the exact cart-table state at both ends.
   auto com_segment = [&](double ta, double tb, double za, double zb) {
@@ -390,7 +423,8 @@ void append_rest_phase(const PreviewParams& p, const Vec2& target_xy, double dur
   const Vec2 xy = clamp_into_support(state.feet, target_xy, p.stability_margin);
   const Vec3 plane = fit_plane(state.feet);
   const double z =
-      plane.x() * xy.x() + plane.y() * xy.y() + plane.z() - p.foot_radius + p.body_height;
+      std::min(plane.x() * xy.x() + plane.y() * xy.y() + plane.z() - p.foot_radius + p.body_height,
+               p.max_com_height(xy, state.rpy, state.feet));
   const Vec3 end(xy.x(), xy.y(), z);
   plan::Phase ph;
   ph.t_start = state.t;

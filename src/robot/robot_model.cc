@@ -248,6 +248,12 @@ Vec3 RobotModel::leg_fk(Foot f, const Vec3& q_leg) const {
   return haa_origin_[l] + Vec3(-z, -side_sign_[l] * x * s1, -x * c1);
 }
 
+Vec3 RobotModel::hip_in_base(Foot f, const Vec3& q_leg) const {
+  const int l = idx(f);
+  return haa_origin_[l] +
+         Vec3(0.0, -side_sign_[l] * l_hip_ * std::sin(q_leg[0]), -l_hip_ * std::cos(q_leg[0]));
+}
+
 Vec3 RobotModel::knee_in_base(Foot f, const Vec3& q_leg) const {
   const int l = idx(f);
   const double s1 = std::sin(q_leg[0]), c1 = std::cos(q_leg[0]);

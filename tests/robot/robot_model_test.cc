@@ -281,13 +281,15 @@ TEST(RobotModel, LegKinematicsMatchMujoco) {
   }
 }
 
-// The analytic knee (leg_fk without the shin) is MuJoCo's lowerleg body origin (the KFE axis).
-TEST(RobotModel, KneeMatchesMujoco) {
+// The analytic knee (leg_fk without the shin) and hip are MuJoCo's lowerleg and upperleg body
+// origins (the KFE and HFE axes).
+TEST(RobotModel, HipAndKneeMatchMujoco) {
   RobotModel& rm = model();
   const mjModel* m = rm.mj_model();
   mjData* d = mj_makeData(m);
   std::mt19937 rng(11);
   const char* names[kNumLegs] = {"lf_lowerleg", "rf_lowerleg", "lh_lowerleg", "rh_lowerleg"};
+  const char* hips[kNumLegs] = {"lf_upperleg", "rf_upperleg", "lh_upperleg", "rh_upperleg"};
   for (int trial = 0; trial < 20; ++trial) {
     const State s = random_state(rng, rm);
     for (int i = 0; i < m->nq; ++i) d->qpos[i] = s.q[i];
@@ -299,6 +301,11 @@ TEST(RobotModel, KneeMatchesMujoco) {
       const Vec3 knee_world(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
       const Vec3 knee_base = R.transpose() * (knee_world - Vec3(s.q[0], s.q[1], s.q[2]));
       EXPECT_LT((rm.knee_in_base(f, s.q.segment<3>(7 + 3 * idx(f))) - knee_base).norm(), 1e-9);
+      const int h = mj_name2id(m, mjOBJ_BODY, hips[idx(f)]);
+      ASSERT_GE(h, 0);
+      const Vec3 hip_world(d->xpos[3 * h], d->xpos[3 * h + 1], d->xpos[3 * h + 2]);
+      const Vec3 hip_base = R.transpose() * (hip_world - Vec3(s.q[0], s.q[1], s.q[2]));
+      EXPECT_LT((rm.hip_in_base(f, s.q.segment<3>(7 + 3 * idx(f))) - hip_base).norm(), 1e-9);
     }
   }
   mj_deleteData(d);

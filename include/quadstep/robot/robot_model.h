@@ -64,6 +64,8 @@ class RobotModel {
   bool leg_ik(Foot f, const Vec3& foot_in_base, Vec3& q_leg) const;
   // Foot position in the base frame for leg joint angles (FK of one leg).
   Vec3 leg_fk(Foot f, const Vec3& q_leg) const;
+  // Hip (the HFE axis) position in the base frame for leg joint angles (depends on HAA only).
+  Vec3 hip_in_base(Foot f, const Vec3& q_leg) const;
   // Knee (the KFE axis) position in the base frame for leg joint angles: leg_fk without the shin.
   Vec3 knee_in_base(Foot f, const Vec3& q_leg) const;
   // 3x3 Jacobian of leg_fk with respect to the leg's joints.

@@ -94,6 +94,15 @@ struct PreviewParams {
   // The knee offset for a foot at (dx, dz) from its stance point (bilinear, clamped to the grid).
   Vec2 knee(int foot, double dx, double dz) const;
 
+  // Leg length limit for the trunk height (ours): each hip (HFE axis, relative to the CoM in the
+  // base frame at the default posture) stays within max_leg_extension × the leg's full length
+  // (KFE at its straightest joint limit) of its foot; the trunk is lowered to keep it so.
+  FootArray<Vec3> hip_from_com{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  double max_leg_length = 1.0;  // m, max_leg_extension × full length
+  // Highest CoM z at `com_xy` with attitude `rpy` for which every hip is within max_leg_length
+  // of its foot in `feet` (sphere centres); +inf if no foot limits it.
+  double max_com_height(const Vec2& com_xy, const Vec3& rpy, const FootArray<Vec3>& feet) const;
+
   // Reads config/coupled.yaml ("coupled.preview.*") and the robot's kinematic data (stance
   // frame, centroidal inertia, mass). Updates `model` at its default posture.
   static PreviewParams from_config(const Config& cfg, robot::RobotModel& model);
