@@ -216,14 +216,10 @@ void add_demo(CLI::App& app) {
                 m.tick_p99_us, m.real_time_factor);
     std::printf("  outputs in %s/\n", dir.c_str());
     fails += m.fell ? 1 : 0;
-    // 3) The coupled planner + WBC on the stepping stones (cmd_plan.cc). Shown, but not yet a
-    // pass/fail part of the demo: the planner does not cross the stones yet (issue 5 is open).
-    const bool coupled_ok = run_coupled_demo(cfg, out_dir) == 0;
-    if (!coupled_ok)
-      std::printf(
-          "  known limitation: the coupled planner does not cross the stepping stones yet "
-          "(work in progress)\n");
-    std::printf("\n%s\n", fails == 0 ? "demo: parts 1 and 2 succeeded" : "demo: some runs FAILED");
+    // 3) The coupled planner + WBC on the stepping stones in closed loop (cmd_plan.cc).
+    fails += run_coupled_demo(cfg, out_dir);
+    std::printf("\n%s\n",
+                fails == 0 ? "demo: all three parts succeeded" : "demo: some runs FAILED");
     g_exit_code = fails == 0 ? 0 : 3;
   });
 }

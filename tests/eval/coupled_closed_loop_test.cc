@@ -34,6 +34,9 @@ struct CourseRun {
   bool planner_reached = false;
   double x_end = 0, goal_x = 0, average_speed = 0, max_td_cost = 0;
   double plan_median_ms = 0, plan_max_ms = 0;
+  // Horizontal distance of each executed touch-down from the planned foothold (the paper reports
+  // about 2 cm on HyQ), median and max, m.
+  double foothold_error_median = 0, foothold_error_max = 0;
   std::vector<ExecutedTouchdown> touchdowns;
   // Executed CoM x at each touch-down (for the steady speed).
   std::vector<double> com_x_at_td;
@@ -107,13 +110,29 @@ CourseRun run_course(const std::string& terrain, double duration,
       std::printf("  touch-down t=%.3f foot %d at (%.3f %.3f %.3f) cost %.2f\n", td.t, idx(td.foot),
                   td.pos.x(), td.pos.y(), td.pos.z(), td.cost);
   }
+  // Foothold error: each executed touch-down against the planned foothold of the same foot whose
+  // planned touch-down time is nearest.
+  std::vector<double> errors;
+  for (const auto& td : out.touchdowns) {
+    double best_dt = 1e9, err = 0;
+    for (const auto& p : out.planned)
+      if (p.foot == td.foot && std::abs(p.t - td.t) < best_dt) {
+        best_dt = std::abs(p.t - td.t);
+        err = (p.pos.head<2>() - td.pos.head<2>()).norm();
+      }
+    if (best_dt < 0.5) errors.push_back(err);
+  }
+  out.foothold_error_median = median(errors);
+  for (double e : errors) out.foothold_error_max = std::max(out.foothold_error_max, e);
   out.plan_median_ms = 1e3 * median(cycle_seconds);
   for (double s : cycle_seconds) out.plan_max_ms = std::max(out.plan_max_ms, 1e3 * s);
   std::printf(
       "%-16s fell=%d (%s) planner_reached=%d x_end=%.3f goal=%.2f footholds=%zu avg_speed=%.3f "
-      "m/s max_td_cost=%.2f plan median %.1f ms max %.1f ms sim %.1f s wall %.1f s\n",
+      "m/s max_td_cost=%.3f foothold error median %.1f max %.1f cm plan median %.1f ms max %.1f ms "
+      "sim %.1f s wall %.1f s\n",
       terrain.c_str(), out.fell, out.stop_reason.c_str(), out.planner_reached, out.x_end,
-      out.goal_x, out.touchdowns.size(), out.average_speed, out.max_td_cost, out.plan_median_ms,
+      out.goal_x, out.touchdowns.size(), out.average_speed, out.max_td_cost,
+      100 * out.foothold_error_median, 100 * out.foothold_error_max, out.plan_median_ms,
       out.plan_max_ms, r.metrics.sim_time, r.metrics.wall_time);
   return out;
 }
@@ -131,6 +150,10 @@ void expect_course(const CourseRun& r, const std::string& name) {
   ::testing::Test::RecordProperty(name + "_average_speed_mps", std::to_string(r.average_speed));
   ::testing::Test::RecordProperty(name + "_max_touchdown_cost", std::to_string(r.max_td_cost));
   ::testing::Test::RecordProperty(name + "_plan_median_ms", std::to_string(r.plan_median_ms));
+  ::testing::Test::RecordProperty(name + "_foothold_error_median_m",
+                                  std::to_string(r.foothold_error_median));
+  ::testing::Test::RecordProperty(name + "_foothold_error_max_m",
+                                  std::to_string(r.foothold_error_max));
   ::testing::Test::RecordProperty(name + "_plan_max_ms", std::to_string(r.plan_max_ms));
 }
 
@@ -153,31 +176,26 @@ TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
   RecordProperty("flat_steady_speed_mps", std::to_string(v));
 }
 
-// NOT MET (disabled, the bar is unchanged): the planner shuffles at the start platform's edge
-// (front feet ≤ 0.55, the first cheap cell past the gap and its 6 cm bands is x 0.91), holds and
-// gives up; CoM x 0.25 m of 1.45, no fall, max touch-down cost 0.27. A cycle that puts a front
-// foot across exists from some states (a large CMA-ES finds one) but costs more than a cycle
-// that stays (MCoT), and the states the shuffling leads to admit no crossing cycle: the CoM must
-// be at x ≥ 0.41 at that touch-down (foothold region ±0.17 m) with the CoP in a triangle whose
-// front corner is the other front foot at ≤ 0.55, shrunk by r = 0.1 m, and the one-cycle horizon
-// does not bring the hind feet forward first.
-TEST(CoupledClosedLoop, DISABLED_CrossesTheTwentyFiveCentimetreGap) {
+// The 25 cm gap: the first cheap cell past it (its 6 cm edge bands) is 0.38 m beyond the last
+// one before it.
+TEST(CoupledClosedLoop, CrossesTheTwentyFiveCentimetreGap) {
   expect_course(run_course("gap25", 40.0), "gap25");
 }
 
-// NOT MET (disabled, the bar is unchanged): the planner gives up at CoM x 0.60 m of 2.13 (no
-// fall, max touch-down cost 0.10); plan-only it now steps onto the first stones and gives up at
-// CoM x ≈ 1.0 (no feasible cycle from the stones onwards within the budget).
-TEST(CoupledClosedLoop, DISABLED_CrossesTheSteppingStones) {
+// Seven 22 cm stones 8 cm below the platforms and 16 cm above the floor, whose 6 cm edge bands
+// leave a 10 cm cheap core on each.
+TEST(CoupledClosedLoop, CrossesTheSteppingStones) {
   expect_course(run_course("stepping_stones", 40.0), "stepping_stones");
 }
 
-// Measured: reaches the goal (x 2.60 m), 66 footholds, 0.084 m/s, max touch-down cost 0.04.
 TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 45.0), "pallet"); }
 
 // Stairs up: to the middle of the 0.42 m top (x 1.76..2.72), all four feet on it.
-// NOT MET (disabled, the bar is unchanged): the plan straddles the stairs' side (right feet on
-// the floor beside them); the RF shin touches the second step's side at CoM x 1.09 m (fall).
+// NOT MET (disabled, the bar is unchanged): plan-only the planner climbs all the stairs
+// (tests/planners), but in closed loop, at CoM x 0.83 during the RF swing onto the second step, the
+// stance LF on the first step slides backwards (x 1.19 → 0.78 in 0.2 s), the hind feet lift, the
+// WBC's QP turns infeasible (fallback to the last forces) and the LF shin hits the first riser's
+// edge: a fall at CoM x 0.87 m of 2.24.
 TEST(CoupledClosedLoop, DISABLED_ClimbsTheStairs) {
   expect_course(run_course("stairs", 40.0, 2.24), "stairs");
 }
