@@ -119,6 +119,9 @@ solver:
   # more than a generation's 24 cost evaluations (~1 µs each); 8 takes the flat-ground cycle
   # median from 19 to 7 ms with the same feasibility (tests/planners/coupled_planner_test.cc).
   min_eigen_gap: 8
+  # TolFun (optim::CmaEsOptions::f_tolerance): a run stops when the best cost over the last
+  # 10 + 30n/λ generations and the current generation's costs both span less than this. Ours.
+  f_tolerance: 1.0e-9
 
 horizon:
   # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds

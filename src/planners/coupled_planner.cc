@@ -23,7 +23,7 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   p.preview.bounds(o.lower, o.upper);
   o.scale_to_bounds = true;
   o.max_generations = cold ? p.solver.max_generations_retry : p.solver.max_generations;
-  o.f_tolerance = 1e-9;
+  o.f_tolerance = p.solver.f_tolerance;
   o.max_restarts = cold ? p.solver.retry_restarts : 0;
   o.preallocate_restarts = true;
   o.min_eigen_gap = p.solver.min_eigen_gap;
@@ -214,6 +214,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.retry_restarts = cfg.get<int>(s + "retry_restarts");
   p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
   p.solver.min_eigen_gap = cfg.get<long>(s + "min_eigen_gap");
+  p.solver.f_tolerance = cfg.get_positive(s + "f_tolerance");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");

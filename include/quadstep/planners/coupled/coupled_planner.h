@@ -124,6 +124,7 @@ struct SolverParams {
   long max_generations_retry = 400;
   int retry_restarts = 2;  // IPOP restarts of the retry
   long min_eigen_gap = 0;  // generations between eigendecompositions of C (0 = Hansen's rule)
+  double f_tolerance = 1e-9;  // TolFun of optim::CmaEsOptions (cost units)
   std::uint64_t seed = 1;
 };
 
