@@ -139,10 +139,7 @@ loop:
   start_floor: true
   start_floor_margin: 0.05
   # The planner's view of the map (mapping::PlanningMap): a point within this distance [m] (±x,
-  # ±y) of an unknown cell costs the maximum. Ours: the drop rule's window
-  # (terrain.features.drop.window, 0.08): unknown ground next to a foothold may be a drop the
-  # sensor could not see (a gap's floor, the occluded strip beside a platform), and the drop
-  # rule fires only next to known cells. Measured on gap25, plan-only from the start scan: with
-  # 0.04 one planned foothold on the start platform's edge costs 0.98 on the exact terrain
-  # (0.00 on the sensed map); with 0.08 the highest is 0.00.
-  unknown_margin: 0.08
+  # ±y) of an unknown cell costs the maximum. Ours: the paper's 4 cm foothold inaccuracy
+  # (Sec. III-A 1); unknown ground next to a foothold may be a drop the sensor could not see
+  # (the occluded strip beside a platform is wider than terrain.features.drop.window at range).
+  unknown_margin: 0.04
