@@ -200,15 +200,21 @@ TEST(CoupledPlanner, WalksFlatGroundAtTheCommandedSpeedWithinReach) {
 }
 
 // Plan-only on the exact terrain of the four obstacle courses: the goal is reached and every
-// touch-down is below the terrain boundary (80 % of the maximum cost).
-TEST(CoupledPlanner, PlansEveryCourseToTheGoalOnCheapFootholds) {
-  for (const char* name : {"gap25", "stepping_stones", "pallet", "stairs"}) {
-    const CourseReport r = plan_course(name);
-    EXPECT_TRUE(r.reached) << name;
-    EXPECT_LT(r.max_td_cost, 0.8) << name;
-    RecordProperty(std::string(name) + "_plan_total_ms", std::to_string(r.total_ms));
-  }
+// touch-down is below the terrain boundary (80 % of the maximum cost). One test per course, so
+// ctest runs them in parallel.
+void expect_course_planned(const std::string& name) {
+  const CourseReport r = plan_course(name);
+  EXPECT_TRUE(r.reached) << name;
+  EXPECT_LT(r.max_td_cost, 0.8) << name;
+  ::testing::Test::RecordProperty(name + "_footholds", std::to_string(r.footholds));
+  ::testing::Test::RecordProperty(name + "_plan_total_ms", std::to_string(r.total_ms));
+  ::testing::Test::RecordProperty(name + "_plan_median_ms", std::to_string(r.median_ms));
 }
+
+TEST(CoupledPlanner, PlansTheCourseGap25) { expect_course_planned("gap25"); }
+TEST(CoupledPlanner, PlansTheCourseSteppingStones) { expect_course_planned("stepping_stones"); }
+TEST(CoupledPlanner, PlansTheCoursePallet) { expect_course_planned("pallet"); }
+TEST(CoupledPlanner, PlansTheCourseStairs) { expect_course_planned("stairs"); }
 
 }  // namespace
 }  // namespace quadstep::planners::coupled
