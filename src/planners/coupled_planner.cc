@@ -266,6 +266,10 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
   double cop_v2 = 0.0, model_v2 = 0.0, terrain_v2 = 0.0, reach_v2 = 0.0;
   double max_td = 0.0, min_margin = std::numeric_limits<double>::infinity();
   std::array<double, 4> margins;
+  // Ground under each foot (the start of its shin): the start feet are sphere centres; a new
+  // foothold's ground is looked up at its touch-down below.
+  std::array<double, kNumLegs> ground_z;
+  for (int l = 0; l < kNumLegs; ++l) ground_z[l] = start_.feet[l].z() - p_.foot_radius;
 
   for (int i = 0; i < kNumSlots; ++i) {
     const preview::PhaseRollout& ph = work_[i];
@@ -327,6 +331,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       // Touch-down shin keep-out (ours, see CostParams): the terrain on the shin's side of the
       // new foothold (ahead of a hind foot, behind a front one) rises at most shin_step.
       const double z0 = terrain_.height(f.x(), f.y());
+      ground_z[ph.swing] = z0;
       const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
       for (int k = 1; k <= 3 && std::isfinite(z0); ++k) {
         const double s = side * c_.shin_length * k / 3.0;
@@ -339,10 +344,6 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     // (the foothold region bounds only the touch-down; the body keeps moving afterwards).
     // Shin keep-out (ours, see CostParams): every foot's shin, foot → knee, above the terrain.
     const Vec2 c = ph.end.com_pos.head<2>();
-    // Ground under each foot (the shin's start).
-    std::array<double, kNumLegs> ground_z;
-    for (int l = 0; l < kNumLegs; ++l)
-      ground_z[l] = terrain_.height(ph.feet_end[l].x(), ph.feet_end[l].y());
     for (int l = 0; l < kNumLegs; ++l) {
       const Vec2& f = ph.feet_end[l];
       const Vec2 w = f - c;

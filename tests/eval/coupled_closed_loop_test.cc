@@ -54,7 +54,8 @@ double median(std::vector<double> v) {
 
 // One closed-loop course: coupled planner + WBC to `goal_x` (default: the terrain's goal).
 CourseRun run_course(const std::string& terrain, double duration,
-                     std::optional<double> goal_x = std::nullopt) {
+                     std::optional<double> goal_x = std::nullopt,
+                     const std::string& map = "exact") {
   const Config cfg = Config::load_default();
   ScenarioOptions o;
   o.terrain = terrain;
@@ -63,6 +64,7 @@ CourseRun run_course(const std::string& terrain, double duration,
   o.duration = duration;
   o.goal_x = goal_x;
   o.log = false;
+  o.map = map;
   Scenario sc(o, cfg);
   // The scenario builds the planner's reference source; keep a handle for its reports.
   const planners::coupled::CoupledReferenceSource* coupled = nullptr;
@@ -189,6 +191,18 @@ TEST(CoupledClosedLoop, CrossesTheSteppingStones) {
 }
 
 TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 45.0), "pallet"); }
+
+// The stepping stones on the terrain map the robot senses as it walks (depth sensor → OctoMap →
+// costmap, a scan every 0.25 s; unknown cells forbidden), footholds costed on the exact terrain.
+// NOT MET (disabled, the bar is unchanged): it crosses (CoM x 2.13 of 2.13, no fall, 33
+// footholds, 0.071 m/s) but two executed touch-downs cost 1.0 on the exact terrain where the
+// sensed map priced them cheap: LH at (0.970, 0.181) on the first stone's rim and RF at
+// (2.488, -0.229), 4 cm from the goal platform's far edge (the sensed edge bands are narrower
+// than the exact ones where the lower side is hidden from the sensor).
+TEST(CoupledClosedLoop, DISABLED_CrossesTheSteppingStonesOnTheSensedMap) {
+  expect_course(run_course("stepping_stones", 45.0, std::nullopt, "sensed"),
+                "stepping_stones_sensed");
+}
 
 // Stairs up: to the middle of the 0.42 m top (x 1.76..2.72), all four feet on it.
 // NOT MET (disabled, the bar is unchanged): plan-only the planner climbs all the stairs
