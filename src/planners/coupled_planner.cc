@@ -244,7 +244,7 @@ PreviewStart preview_start(double t, const Vec3& com, const Vec3& rpy,
 
 PreviewProblem::PreviewProblem(const PreviewParams& preview, const CostParams& cost,
                                const terrain::TerrainModel& terrain)
-    : p_(preview), c_(cost), terrain_(terrain) {}
+    : p_(preview), c_(cost), terrain_(terrain), tan_max_lean_(std::tan(cost.max_lean)) {}
 
 double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<false>(x, nullptr); }
 
@@ -281,9 +281,10 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     // (13): the CoP at the start and the end of the phase inside the support polygon shrunk by
     // r (the linear CoP then stays inside: the polygon is convex). The first phase's start CoP
     // is the current one and is not checked (as the authors).
+    const preview::SupportEdges support(ph.feet_start, stance);
     for (int e = (i == 0 ? 1 : 0); e < 2; ++e) {
       const Vec2 q = (e == 0 ? ph.start.cop : ph.end.cop).head<2>();
-      const int n = preview::support_margins(ph.feet_start, stance, q, margins);
+      const int n = support.margins(q, margins);
       for (int k = 0; k < n; ++k) {
         min_margin = std::min(min_margin, margins[k]);
         if (margins[k] < r) cop_v2 += (r - margins[k]) * (r - margins[k]);
@@ -296,8 +297,12 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     if (len > c_.max_pendulum_length)
       model_v2 += (len - c_.max_pendulum_length) * (len - c_.max_pendulum_length);
     const double dx_h = cy * d.x() + sy * d.y(), dy_h = -sy * d.x() + cy * d.y();
-    for (double lean : {std::atan(std::abs(dx_h) / h), std::atan(std::abs(dy_h) / h)})
-      if (lean > c_.max_lean) model_v2 += (lean - c_.max_lean) * (lean - c_.max_lean);
+    // (atan only past the bound: tan is monotonic, tan_max_lean_ = tan(max_lean).)
+    for (double ratio : {std::abs(dx_h) / h, std::abs(dy_h) / h})
+      if (ratio > tan_max_lean_) {
+        const double lean = std::atan(ratio);
+        if (lean > c_.max_lean) model_v2 += (lean - c_.max_lean) * (lean - c_.max_lean);
+      }
 
     // (11): point-mass MCoT of the phase, K / (m g d) = ½‖ẋ‖² / (g d).
     const double dist =
@@ -354,7 +359,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       }
       const double z0 = ground_z[l];
       if (!std::isfinite(z0)) continue;  // unknown: the foothold cost already forbids it
-      const Vec2 knee = p_.knee(l, off.x(), 0.0);
+      const Vec2 knee = p_.knee_level(l, off.x());
       for (int k = 1; k <= c_.shin_samples; ++k) {
         const double u = static_cast<double>(k) / c_.shin_samples;
         const double ground = terrain_.height(f.x() + u * knee.x() * cy, f.y() + u * knee.x() * sy);

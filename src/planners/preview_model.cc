@@ -151,6 +151,15 @@ double PreviewParams::max_com_height(const Vec2& com_xy, const Vec3& rpy,
   return z_max;
 }
 
+Vec2 PreviewParams::knee_level(int foot, double dx) const {
+  constexpr int kRow = static_cast<int>(kKneeRangeZ / kKneeStep + 0.5);  // dz = 0
+  const double u = std::clamp((dx + kKneeRangeX) / kKneeStep, 0.0, kKneeNx - 1.0);
+  const int i = std::min(static_cast<int>(u), kKneeNx - 2);
+  const double a = u - i;
+  const auto& t = knee_offset[foot];
+  return (1 - a) * t[kRow * kKneeNx + i] + a * t[kRow * kKneeNx + i + 1];
+}
+
 void PreviewParams::bounds(VecX& lower, VecX& upper) const {
   lower.resize(kNumVariables);
   upper.resize(kNumVariables);
@@ -243,23 +252,32 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref
 
 // ---------------------------------------------------------------- geometry
 
-int support_margins(const FootArray<Vec2>& feet, const FootArray<bool>& stance, const Vec2& q,
-                    std::array<double, 4>& margins) {
-  std::array<Vec2, 4> v;
-  int n = 0;
+SupportEdges::SupportEdges(const FootArray<Vec2>& feet, const FootArray<bool>& stance) {
   for (int k : kRing)
     if (stance[k]) v[n++] = feet[k];
-  if (n < 3) return 0;
+  if (n < 3) {
+    n = 0;
+    return;
+  }
   double area = 0.0;
   for (int i = 0; i < n; ++i) area += cross2(v[i], v[(i + 1) % n]);
-  const double orient = area >= 0.0 ? 1.0 : -1.0;
+  orient = area >= 0.0 ? 1.0 : -1.0;
   for (int i = 0; i < n; ++i) {
-    const Vec2 e = v[(i + 1) % n] - v[i];
-    const double len = e.norm();
-    margins[i] =
-        len > 1e-9 ? orient * cross2(e, q - v[i]) / len : -std::numeric_limits<double>::infinity();
+    e[i] = v[(i + 1) % n] - v[i];
+    len[i] = e[i].norm();
   }
+}
+
+int SupportEdges::margins(const Vec2& q, std::array<double, 4>& out) const {
+  for (int i = 0; i < n; ++i)
+    out[i] = len[i] > 1e-9 ? orient * cross2(e[i], q - v[i]) / len[i]
+                           : -std::numeric_limits<double>::infinity();
   return n;
+}
+
+int support_margins(const FootArray<Vec2>& feet, const FootArray<bool>& stance, const Vec2& q,
+                    std::array<double, 4>& margins) {
+  return SupportEdges(feet, stance).margins(q, margins);
 }
 
 Vec3 fit_plane(const FootArray<Vec3>& points) {

@@ -104,6 +104,7 @@ class PreviewProblem final : public optim::Objective {
   PreviewParams p_;
   CostParams c_;
   const terrain::TerrainModel& terrain_;
+  double tan_max_lean_;
   PreviewStart start_;
   Vec2 command_ = Vec2::Zero();
   preview::Rollout work_{};
@@ -122,8 +123,8 @@ struct SolverParams {
   double sigma_cold = 3.0;
   long max_generations = 120;
   long max_generations_retry = 400;
-  int retry_restarts = 2;  // IPOP restarts of the retry
-  long min_eigen_gap = 0;  // generations between eigendecompositions of C (0 = Hansen's rule)
+  int retry_restarts = 2;     // IPOP restarts of the retry
+  long min_eigen_gap = 0;     // generations between eigendecompositions of C (0 = Hansen's rule)
   double f_tolerance = 1e-9;  // TolFun of optim::CmaEsOptions (cost units)
   std::uint64_t seed = 1;
 };

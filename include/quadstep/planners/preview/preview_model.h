@@ -93,6 +93,8 @@ struct PreviewParams {
   FootArray<std::array<Vec2, kKneeNx * kKneeNz>> knee_offset{};
   // The knee offset for a foot at (dx, dz) from its stance point (bilinear, clamped to the grid).
   Vec2 knee(int foot, double dx, double dz) const;
+  // The same at dz = 0 (the grid row of the nominal height; linear in dx).
+  Vec2 knee_level(int foot, double dx) const;
 
   // Leg length limit for the trunk height (ours): each hip (HFE axis, relative to the CoM in the
   // base frame at the default posture) stays within max_leg_extension × the leg's full length
@@ -176,6 +178,17 @@ Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec
 // (3 or 4; 2 feet give 0). Orientation independent.
 int support_margins(const FootArray<Vec2>& feet, const FootArray<bool>& stance, const Vec2& q,
                     std::array<double, 4>& margins);
+// The same polygon's edges computed once, for the margins of several points (the cost checks
+// the CoP at both ends of a phase against the same stance feet).
+struct SupportEdges {
+  int n = 0;  // edge count (3 or 4; 0 for fewer than three feet)
+  double orient = 1.0;
+  std::array<Vec2, 4> v{}, e{};
+  std::array<double, 4> len{};
+  SupportEdges(const FootArray<Vec2>& feet, const FootArray<bool>& stance);
+  // support_margins(feet, stance, q, margins) without recomputing the edges.
+  int margins(const Vec2& q, std::array<double, 4>& out) const;
+};
 // Least-squares support plane z = a x + b y + c through the points; returns (a, b, c).
 Vec3 fit_plane(const FootArray<Vec3>& points);
 // Roll and pitch that align a base with heading `yaw` to the plane (a, b, c).
