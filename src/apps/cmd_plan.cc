@@ -21,6 +21,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/eval/scenario.h"
+#include "quadstep/eval/touchdowns.h"
 #include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/viz/grid_image.h"
@@ -258,21 +259,18 @@ int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
     coupled = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
     return s;
   });
-  // Executed footholds: each foot's first contact after a swing (MuJoCo's contacts).
-  FootArray<bool> down{true, true, true, true};
+  // Executed footholds: each foot's first contact after a swing (eval::TouchdownDetector, as
+  // the closed-loop tests count them).
+  eval::TouchdownDetector detector;
   int footholds = 0;
   double max_cost = 0;
   bool reached = false;
   std::vector<double> cycles;
   const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
-    for (Foot f : kFeet) {
-      const bool c = s.world.foot_contacts()[idx(f)].active;
-      if (c && !down[idx(f)]) {
-        const Vec3 p = s.world.foot_position(f);
-        ++footholds;
-        max_cost = std::max(max_cost, sc.terrain().cost(p.x(), p.y()));
-      }
-      down[idx(f)] = c;
+    if (detector.update(s.state.t, s.world)) {
+      const Vec3& p = detector.touchdowns().back().pos;
+      ++footholds;
+      max_cost = std::max(max_cost, sc.terrain().cost(p.x(), p.y()));
     }
     if (coupled) {
       reached = coupled->planner().reached_goal();
@@ -289,7 +287,7 @@ int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
   for (double c : cycles) ms.push_back(1e3 * c);
   std::printf(
       "  success %s (fell %s, reached goal %s, CoM x %.2f of %.2f m), footholds %d (max terrain "
-      "cost %.2f), average speed %.3f m/s, planning median %.1f ms / max %.1f ms over %zu cycles\n",
+      "cost %.3f), average speed %.3f m/s, planning median %.1f ms / max %.1f ms over %zu cycles\n",
       success ? "yes" : "NO", r.metrics.fell ? "YES" : "no", reached ? "yes" : "no", x_end,
       sc.terrain().goal().x(), footholds, max_cost, r.metrics.average_speed, median(ms),
       ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), ms.size());

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "quadstep/eval/scenario.h"
+#include "quadstep/eval/touchdowns.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/sim/runner.h"
 
@@ -74,8 +75,7 @@ CourseRun run_course(const std::string& terrain, double duration,
   });
   CourseRun out;
   out.goal_x = goal_x.value_or(sc.terrain().goal().x());
-  FootArray<bool> was_in_contact{true, true, true, true};
-  FootArray<double> lift_off{-1e9, -1e9, -1e9, -1e9};
+  eval::TouchdownDetector detector;
   const terrain::TerrainSpec& t = sc.terrain();
   std::vector<double> cycle_seconds;
   const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
@@ -87,18 +87,11 @@ CourseRun run_course(const std::string& terrain, double duration,
     if (coupled && coupled->planner().touchdowns().size() != out.planned.size())
       out.planned = coupled->planner().touchdowns();
     out.com_x.emplace_back(s.state.t, s.world.com_position().x());
-    // A touch-down: a foot's first contact after at least kMinAir in the air (a contact that
-    // flickers off for a few steps in stance is not a new foothold).
-    constexpr double kMinAir = 0.1;
-    for (Foot f : kFeet) {
-      const bool c = s.world.foot_contacts()[idx(f)].active;
-      if (!c && was_in_contact[idx(f)]) lift_off[idx(f)] = s.state.t;
-      if (c && !was_in_contact[idx(f)] && s.state.t - lift_off[idx(f)] >= kMinAir) {
-        const Vec3 p = s.world.foot_position(f);
-        out.touchdowns.push_back({s.state.t, f, p, t.cost(p.x(), p.y())});
-        out.com_x_at_td.push_back(s.world.com_position().x());
-      }
-      was_in_contact[idx(f)] = c;
+    // A touch-down: a foot's first contact after 0.1 s in the air (eval::TouchdownDetector).
+    if (detector.update(s.state.t, s.world)) {
+      const eval::Touchdown& td = detector.touchdowns().back();
+      out.touchdowns.push_back({td.t, td.foot, td.pos, t.cost(td.pos.x(), td.pos.y())});
+      out.com_x_at_td.push_back(s.world.com_position().x());
     }
   });
   out.metrics = r.metrics;

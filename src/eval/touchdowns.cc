@@ -1,0 +1,20 @@
+#include "quadstep/eval/touchdowns.h"
+
+namespace quadstep::eval {
+
+bool TouchdownDetector::update(double t, const sim::World& world) {
+  bool any = false;
+  for (Foot f : kFeet) {
+    const int i = idx(f);
+    const bool down = world.foot_contacts()[i].active;
+    if (!down && was_down_[i]) lift_off_[i] = t;
+    if (down && !was_down_[i] && t - lift_off_[i] >= min_air_) {
+      touchdowns_.push_back({t, f, world.foot_position(f)});
+      any = true;
+    }
+    was_down_[i] = down;
+  }
+  return any;
+}
+
+}  // namespace quadstep::eval
