@@ -74,7 +74,10 @@ cost:
     # Ours: a foothold costs the highest cost at its centre and ±footprint in x and y, m (the
     # foot sphere, 2.2 cm, plus the swing tracking error: in closed loop a front foot planned
     # just past the pallet's 6 cm edge band landed inside it). Off: 0.015 and 0.03 made the
-    # closed-loop pallet and stairs worse (fewer feasible cycles, a fall), measured.
+    # closed-loop pallet and stairs worse (fewer feasible cycles, a fall), measured; with the
+    # lift-off step variables 0.02 reached 11 of 15 plan-only course × seed goals (0.0: 15 of
+    # 15) and the closed-loop gap, stones and pallet failed. The executed foothold error is
+    # 0.1–1.2 cm (tests/eval/coupled_closed_loop_test.cc).
     footprint: 0.0
   reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
