@@ -261,16 +261,15 @@ int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
   });
   // Executed footholds: each foot's first contact after a swing (eval::TouchdownDetector, as
   // the closed-loop tests count them).
-  eval::TouchdownDetector detector;
+  eval::TouchdownDetector detector(sc.terrain());
   int footholds = 0;
   double max_cost = 0;
   bool reached = false;
   std::vector<double> cycles;
   const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
     if (detector.update(s.state.t, s.world)) {
-      const Vec3& p = detector.touchdowns().back().pos;
       ++footholds;
-      max_cost = std::max(max_cost, sc.terrain().cost(p.x(), p.y()));
+      max_cost = std::max(max_cost, detector.touchdowns().back().cost);
     }
     if (coupled) {
       reached = coupled->planner().reached_goal();

@@ -9,7 +9,8 @@ bool TouchdownDetector::update(double t, const sim::World& world) {
     const bool down = world.foot_contacts()[i].active;
     if (!down && was_down_[i]) lift_off_[i] = t;
     if (down && !was_down_[i] && t - lift_off_[i] >= min_air_) {
-      touchdowns_.push_back({t, f, world.foot_position(f)});
+      const Vec3 p = world.foot_position(f);
+      touchdowns_.push_back({t, f, p, terrain_.cost(p.x(), p.y())});
       any = true;
     }
     was_down_[i] = down;

@@ -359,7 +359,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       }
       const double z0 = ground_z[l];
       if (!std::isfinite(z0)) continue;  // unknown: the foothold cost already forbids it
-      const Vec2 knee = p_.knee_level(l, off.x());
+      const Vec2 knee = p_.knee(l, off.x());
       for (int k = 1; k <= c_.shin_samples; ++k) {
         const double u = static_cast<double>(k) / c_.shin_samples;
         const double ground = terrain_.height(f.x() + u * knee.x() * cy, f.y() + u * knee.x() * sy);

@@ -97,15 +97,13 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   // Knee offsets over the foot's offset from its stance point (leg IK from the default posture).
   for (Foot f : kFeet) {
     const Vec3 nominal_foot = model.default_foot_in_base(f);
-    for (int iz = 0; iz < kKneeNz; ++iz)
-      for (int ix = 0; ix < kKneeNx; ++ix) {
-        Vec3 q_leg = model.default_posture().segment<3>(3 * idx(f));
-        const Vec3 foot =
-            nominal_foot + Vec3(-kKneeRangeX + ix * kKneeStep, 0.0, -kKneeRangeZ + iz * kKneeStep);
-        model.leg_ik(f, foot, q_leg);  // out of reach: the closest solution, still a shin
-        const Vec3 knee = model.knee_in_base(f, q_leg) - model.leg_fk(f, q_leg);
-        p.knee_offset[idx(f)][iz * kKneeNx + ix] = Vec2(knee.x(), knee.z());
-      }
+    for (int k = 0; k < kKneeSamples; ++k) {
+      Vec3 q_leg = model.default_posture().segment<3>(3 * idx(f));
+      const Vec3 foot = nominal_foot + Vec3(-kKneeRange + k * kKneeStep, 0.0, 0.0);
+      model.leg_ik(f, foot, q_leg);  // out of reach: the closest solution, still a shin
+      const Vec3 knee = model.knee_in_base(f, q_leg) - model.leg_fk(f, q_leg);
+      p.knee_offset[idx(f)][k] = Vec2(knee.x(), knee.z());
+    }
   }
   // Hips and the leg length limit (the straightest knee within its joint range).
   double full_length = std::numeric_limits<double>::infinity();
@@ -126,15 +124,11 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   return p;
 }
 
-Vec2 PreviewParams::knee(int foot, double dx, double dz) const {
-  const double u = std::clamp((dx + kKneeRangeX) / kKneeStep, 0.0, kKneeNx - 1.0);
-  const double v = std::clamp((dz + kKneeRangeZ) / kKneeStep, 0.0, kKneeNz - 1.0);
-  const int i = std::min(static_cast<int>(u), kKneeNx - 2);
-  const int k = std::min(static_cast<int>(v), kKneeNz - 2);
-  const double a = u - i, b = v - k;
-  const auto& t = knee_offset[foot];
-  return (1 - b) * ((1 - a) * t[k * kKneeNx + i] + a * t[k * kKneeNx + i + 1]) +
-         b * ((1 - a) * t[(k + 1) * kKneeNx + i] + a * t[(k + 1) * kKneeNx + i + 1]);
+Vec2 PreviewParams::knee(int foot, double dx) const {
+  const double u = std::clamp((dx + kKneeRange) / kKneeStep, 0.0, kKneeSamples - 1.0);
+  const int i = std::min(static_cast<int>(u), kKneeSamples - 2);
+  const double a = u - i;
+  return (1 - a) * knee_offset[foot][i] + a * knee_offset[foot][i + 1];
 }
 
 double PreviewParams::max_com_height(const Vec2& com_xy, const Vec3& rpy,
@@ -149,15 +143,6 @@ double PreviewParams::max_com_height(const Vec2& com_xy, const Vec3& rpy,
     z_max = std::min(z_max, feet[l].z() - hip.z() + std::sqrt(std::max(L2 - d2, 0.0)));
   }
   return z_max;
-}
-
-Vec2 PreviewParams::knee_level(int foot, double dx) const {
-  constexpr int kRow = static_cast<int>(kKneeRangeZ / kKneeStep + 0.5);  // dz = 0
-  const double u = std::clamp((dx + kKneeRangeX) / kKneeStep, 0.0, kKneeNx - 1.0);
-  const int i = std::min(static_cast<int>(u), kKneeNx - 2);
-  const double a = u - i;
-  const auto& t = knee_offset[foot];
-  return (1 - a) * t[kRow * kKneeNx + i] + a * t[kRow * kKneeNx + i + 1];
 }
 
 void PreviewParams::bounds(VecX& lower, VecX& upper) const {

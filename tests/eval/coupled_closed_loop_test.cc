@@ -22,13 +22,6 @@ namespace {
 using eval::Scenario;
 using eval::ScenarioOptions;
 
-struct ExecutedTouchdown {
-  double t = 0;
-  Foot foot = Foot::LF;
-  Vec3 pos = Vec3::Zero();
-  double cost = 0;
-};
-
 struct CourseRun {
   bool fell = true;
   std::string stop_reason;
@@ -38,7 +31,7 @@ struct CourseRun {
   // Horizontal distance of each executed touch-down from the planned foothold (the paper reports
   // about 2 cm on HyQ), median and max, m.
   double foothold_error_median = 0, foothold_error_max = 0;
-  std::vector<ExecutedTouchdown> touchdowns;
+  std::vector<eval::Touchdown> touchdowns;  // executed (MuJoCo's first contacts)
   // Executed CoM x at each touch-down (for the steady speed).
   std::vector<double> com_x_at_td;
   // The simulated CoM x every step, and the planner's committed touch-downs (their times mark
@@ -75,8 +68,7 @@ CourseRun run_course(const std::string& terrain, double duration,
   });
   CourseRun out;
   out.goal_x = goal_x.value_or(sc.terrain().goal().x());
-  eval::TouchdownDetector detector;
-  const terrain::TerrainSpec& t = sc.terrain();
+  eval::TouchdownDetector detector(sc.terrain());
   std::vector<double> cycle_seconds;
   const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
     // The source lives inside run(): copy its reports while it does.
@@ -88,12 +80,9 @@ CourseRun run_course(const std::string& terrain, double duration,
       out.planned = coupled->planner().touchdowns();
     out.com_x.emplace_back(s.state.t, s.world.com_position().x());
     // A touch-down: a foot's first contact after 0.1 s in the air (eval::TouchdownDetector).
-    if (detector.update(s.state.t, s.world)) {
-      const eval::Touchdown& td = detector.touchdowns().back();
-      out.touchdowns.push_back({td.t, td.foot, td.pos, t.cost(td.pos.x(), td.pos.y())});
-      out.com_x_at_td.push_back(s.world.com_position().x());
-    }
+    if (detector.update(s.state.t, s.world)) out.com_x_at_td.push_back(s.world.com_position().x());
   });
+  out.touchdowns = detector.touchdowns();
   out.metrics = r.metrics;
   out.fell = r.metrics.fell;
   out.stop_reason = r.metrics.stop_reason;

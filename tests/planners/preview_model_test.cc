@@ -161,6 +161,27 @@ TEST(PreviewModel, LiftoffStepVariablesPlaceTheSameFootholds) {
   EXPECT_NEAR(ex.y(), 0.0, 1e-12);
 }
 
+TEST(PreviewModel, KneeTableMatchesLegKinematics) {
+  // The shin keep-out's knee table (linear between 5 cm samples) against leg IK + FK at offsets
+  // between the samples; hind knees ahead of the foot, front knees behind.
+  const PreviewParams p = params();
+  robot::RobotModel& m = hyq();
+  for (Foot f : kFeet)
+    for (double dx : {-0.275, -0.125, 0.0, 0.135, 0.285}) {
+      Vec3 q = m.default_posture().segment<3>(3 * idx(f));
+      ASSERT_TRUE(m.leg_ik(f, m.default_foot_in_base(f) + Vec3(dx, 0.0, 0.0), q));
+      const Vec3 direct = m.knee_in_base(f, q) - m.leg_fk(f, q);
+      const Vec2 table = p.knee(idx(f), dx);
+      EXPECT_NEAR(table.x(), direct.x(), 0.005) << idx(f) << " dx " << dx;
+      EXPECT_NEAR(table.y(), direct.z(), 0.005) << idx(f) << " dx " << dx;
+      EXPECT_GT(table.y(), 0.1);
+      if (f == Foot::LH || f == Foot::RH)
+        EXPECT_GT(table.x(), 0.0);
+      else
+        EXPECT_LT(table.x(), 0.0);
+    }
+}
+
 TEST(PreviewModel, ZeroDurationPhasesChangeNothing) {
   const PreviewParams p = params();
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");

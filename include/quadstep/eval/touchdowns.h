@@ -6,25 +6,28 @@
 #include <vector>
 
 #include "quadstep/core/types.h"
+#include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/sim/world.h"
+#include "quadstep/terrain/terrain_model.h"
 
 namespace quadstep::eval {
 
-struct Touchdown {
-  double t = 0.0;
-  Foot foot = Foot::LF;
-  Vec3 pos = Vec3::Zero();  // foot sphere centre at first contact, world frame
-};
+// The planner's touch-down record (time, foot, sphere centre, terrain cost), so executed and
+// planned footholds compare directly.
+using Touchdown = planners::coupled::Touchdown;
 
 class TouchdownDetector {
  public:
-  explicit TouchdownDetector(double min_air = 0.1) : min_air_(min_air) {}
+  // `terrain` costs each touch-down (the exact terrain in the tests and the demo).
+  explicit TouchdownDetector(const terrain::TerrainModel& terrain, double min_air = 0.1)
+      : terrain_(terrain), min_air_(min_air) {}
   // Call after every physics step; returns true if a foot touched down at this step (appended to
   // touchdowns()).
   bool update(double t, const sim::World& world);
   const std::vector<Touchdown>& touchdowns() const { return touchdowns_; }
 
  private:
+  const terrain::TerrainModel& terrain_;
   double min_air_;
   FootArray<bool> was_down_{true, true, true, true};
   FootArray<double> lift_off_{-1e9, -1e9, -1e9, -1e9};

@@ -84,17 +84,14 @@ struct PreviewParams {
 
   // Shin geometry (ours, for the shin keep-out of the cost): the knee's offset from the foot
   // (along the heading, up) as a function of the foot's offset from its stance-frame point along
-  // the heading (dx) and in height (dz: lower = the leg stretched), trunk level at its nominal
-  // height; a grid every kKneeStep over ±kKneeRangeX × ±kKneeRangeZ (leg IK + FK of RobotModel).
-  // HyQ's hind knees point forward, its front knees backward: a hind foot 0.3 m behind its
-  // stance point has its knee 0.31 m ahead of it.
-  static constexpr double kKneeStep = 0.05, kKneeRangeX = 0.40, kKneeRangeZ = 0.20;
-  static constexpr int kKneeNx = 17, kKneeNz = 9;
-  FootArray<std::array<Vec2, kKneeNx * kKneeNz>> knee_offset{};
-  // The knee offset for a foot at (dx, dz) from its stance point (bilinear, clamped to the grid).
-  Vec2 knee(int foot, double dx, double dz) const;
-  // The same at dz = 0 (the grid row of the nominal height; linear in dx).
-  Vec2 knee_level(int foot, double dx) const;
+  // the heading, trunk level at its nominal height; sampled every kKneeStep over ±kKneeRange
+  // (leg IK + FK of RobotModel). HyQ's hind knees point forward, its front knees backward: a
+  // hind foot 0.3 m behind its stance point has its knee 0.31 m ahead of it.
+  static constexpr double kKneeStep = 0.05, kKneeRange = 0.40;
+  static constexpr int kKneeSamples = 17;
+  FootArray<std::array<Vec2, kKneeSamples>> knee_offset{};
+  // The knee offset for a foot `dx` along the heading from its stance point (linear, clamped).
+  Vec2 knee(int foot, double dx) const;
 
   // Leg length limit for the trunk height (ours): each hip (HFE axis, relative to the CoM in the
   // base frame at the default posture) stays within max_leg_extension × the leg's full length
