@@ -7,9 +7,19 @@ virtual_model:                 # eq. (16), diagonal gains
 swing:                         # attractor on the reference foot trajectory, eqs. (25)-(26)
   kp: [900.0, 900.0, 900.0]        # 1/s²: ~4.8 Hz, stiff enough for a 0.5 s swing
   kd: [60.0, 60.0, 60.0]
+  # The paper writes the swing task as equality rows (25)-(26). Ours: a cost of weight
+  # weights.swing, so a swing leg at a joint end-stop (32) gives up foot tracking instead of the
+  # trunk (measured on the stairs: with the rows hard, a front HFE at its 1.22 rad limit made the
+  # QP push the trunk up 4 cm with 1650 N of stance force; the hind feet lifted off, a fall).
+  as_constraint: false
 weights:                       # Q of eq. (21) and W of eq. (20)
   com: [1.0, 1.0, 1.0]             # per (m/s²)² of CoM acceleration error
   base: [1.0, 1.0, 1.0]            # per (rad/s²)² of base angular acceleration error
+  # per (m/s²)² of swing-foot acceleration error (swing.as_constraint false), on the leg's joints
+  # with the base at its reference acceleration. Ours: far above com/base, so the QP does not
+  # swing a leg to help the trunk (tests/control/wbc_test.cc: < 1 % tracking error); the qdd
+  # regularization below costs 1e-6/(w·|J|²) of it.
+  swing: 100.0
   regularization_qdd: 1.0e-6       # keeps the problem strictly convex; far below the tasks
   regularization_force: 1.0e-8     # per N²: picks the least-norm (cone-centred) force split
 friction:                      # eqs. (27)-(28)

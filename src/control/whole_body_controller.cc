@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kGravity = 9.81;
 constexpr int kMaxVars = kNv + 3 * kNumLegs;             // 30
-constexpr int kNumEq = 6 + 3 * kNumLegs;                 // 18 (always: stance + swing)
+constexpr int kNumEq = 6 + 3 * kNumLegs;                 // 18 at most: base + stance (+ swing)
 constexpr int kMaxIneq = 5 * kNumLegs + 2 * kNumJoints;  // 44
 constexpr double kInfBound = std::numeric_limits<double>::infinity();
 
@@ -94,6 +94,8 @@ WbcParams WbcParams::from_config(const Config& cfg, const std::string& s) {
   p.kd_base = get_vec3(cfg, s + ".virtual_model.kd_base");
   p.kp_swing = get_vec3(cfg, s + ".swing.kp");
   p.kd_swing = get_vec3(cfg, s + ".swing.kd");
+  p.swing_as_constraint = cfg.get<bool>(s + ".swing.as_constraint");
+  p.w_swing = cfg.get_positive(s + ".weights.swing");
   p.w_com = get_vec3(cfg, s + ".weights.com");
   p.w_base = get_vec3(cfg, s + ".weights.base");
   p.w_qdd = cfg.get_positive(s + ".weights.regularization_qdd");
@@ -198,14 +200,23 @@ bool WholeBodyController::build_and_solve(const RobotState& state, const plan::R
       if (col[idx(fj)] >= 0) H.block<3, 3>(col[idx(fi)], col[idx(fj)]) += Qc / (m * m);
     g.segment<3>(col[idx(fi)]) -= Qc * g0_lin / m;
   }
+  // The base's reference angular acceleration in MuJoCo's coordinates (body frame).
+  const Vec3 alpha_ref = R.transpose() * omegadot_ref;
   const Mat3 Qb = R.transpose() * p.w_base.asDiagonal() * R;
   H.block<3, 3>(3, 3) += Qb;
   g.segment<3>(3) -= R.transpose() * (p.w_base.cwiseProduct(omegadot_ref));
   H.diagonal().head<kNv>().array() += p.w_qdd;
   H.diagonal().tail(3 * c).array() += p.w_force;
 
-  // Equalities: floating-base dynamics (23), stance (24), swing (25)-(26).
-  auto A = A_.topLeftCorner(kNumEq, n);
+  // Equalities: floating-base dynamics (23), stance (24), and swing (25)-(26) when the swing
+  // task is a constraint (the paper). As a cost (ours), on the leg's joints only with the base
+  // at its reference acceleration a_b* (the virtual model's): w_s‖J_j q̈_j + J_b a_b* + J̇q̇ −
+  // ẍ_sw‖². With the leg's three joints free the foot tracks as before; with a joint at its
+  // end-stop (32) the QP accepts a swing error, and no trunk acceleration can buy it back
+  // (measured on the stairs: with the hard rows a front HFE at 1.22 rad made the QP push the
+  // trunk up 4 cm with 1650 N of stance force, and the hind feet lifted off).
+  const int n_eq = p.swing_as_constraint ? kNumEq : 6 + 3 * c;
+  auto A = A_.topLeftCorner(n_eq, n);
   A.setZero();
   A.leftCols<kNv>().topRows<6>() = M.topRows<6>();
   b_.head<6>() = -h.head<6>();
@@ -213,17 +224,27 @@ bool WholeBodyController::build_and_solve(const RobotState& state, const plan::R
   for (Foot f : kFeet) {
     const int i = idx(f);
     const Mat3V& J = model_.foot_jacobian(f);
-    A.block<3, kNv>(row, 0) = J;
     if (col[i] >= 0) {
+      A.block<3, kNv>(row, 0) = J;
       A.block<6, 3>(0, col[i]) = -J.leftCols<6>().transpose();
       b_.segment<3>(row) = -model_.foot_dJdq(f);
-    } else {
-      const Vec3 acc_sw = ref.foot_acc[i] +
-                          p.kp_swing.cwiseProduct(ref.foot_pos[i] - model_.foot_position(f)) +
-                          p.kd_swing.cwiseProduct(ref.foot_vel[i] - model_.foot_velocity(f));
-      b_.segment<3>(row) = acc_sw - model_.foot_dJdq(f);
+      row += 3;
+      continue;
     }
-    row += 3;
+    const Vec3 acc_sw = ref.foot_acc[i] +
+                        p.kp_swing.cwiseProduct(ref.foot_pos[i] - model_.foot_position(f)) +
+                        p.kd_swing.cwiseProduct(ref.foot_vel[i] - model_.foot_velocity(f));
+    if (p.swing_as_constraint) {
+      A.block<3, kNv>(row, 0) = J;
+      b_.segment<3>(row) = acc_sw - model_.foot_dJdq(f);
+      row += 3;
+    } else {
+      const auto Jj = J.rightCols<kNumJoints>();
+      const Vec3 target =
+          acc_sw - model_.foot_dJdq(f) - J.leftCols<3>() * acc_ref - J.middleCols<3>(3) * alpha_ref;
+      H.block<kNumJoints, kNumJoints>(6, 6).noalias() += p.w_swing * Jj.transpose() * Jj;
+      g.segment<kNumJoints>(6).noalias() -= p.w_swing * Jj.transpose() * target;
+    }
   }
 
   // Inequalities: friction pyramids (27)-(28), torque limits (29)-(30), joint limits (31)-(32).
@@ -293,8 +314,9 @@ bool WholeBodyController::build_and_solve(const RobotState& state, const plan::R
   }
 
   n_vars_ = n;
+  n_eq_ = n_eq;
   n_ineq_ = n_ineq;
-  last_status_ = qp_.solve(H, g, A, b_.head(kNumEq), C, lo_.head(n_ineq), hi_.head(n_ineq));
+  last_status_ = qp_.solve(H, g, A, b_.head(n_eq), C, lo_.head(n_ineq), hi_.head(n_ineq));
   if (last_status_ != optim::QpStatus::kOptimal) return false;
   const auto u = qp_.x();
   if (!u.allFinite()) {

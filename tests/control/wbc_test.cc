@@ -3,7 +3,9 @@
 // was given, contact normals come from the terrain, and bad input falls back safely.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "quadstep/control/whole_body_controller.h"
 #include "quadstep/core/config.h"
@@ -133,6 +135,70 @@ TEST(Wbc, LoadRampsDownBeforeLiftOff) {
   ref.time_to_liftoff[idx(Foot::LF)] = 0.0;
   wbc.update(fx.state, ref);
   EXPECT_LE(wbc.contact_forces()[idx(Foot::LF)].z(), p.lambda_ramp_floor + 1e-6);
+}
+
+// The swing task as a cost (ours, wbc.swing.as_constraint false): with the leg's joints free the
+// swing leg gets the commanded acceleration (the QP does not swing it to help the trunk); with
+// its HFE running into the end-stop the swing gives way and the trunk's acceleration stays what
+// it was, where the paper's hard swing rows and the end-stop bound (32) leave no solution or
+// accelerate the trunk to move the foot (measured on the stairs: the trunk rose 4 cm, the hind
+// feet lifted off and the QP turned infeasible).
+TEST(Wbc, SwingLegAtItsEndStopGivesWayNotTheTrunk) {
+  Fixture fx;
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  plan::Reference ref = fx.ref;
+  ref.in_contact = {true, false, true, true};  // RF swings
+  const int hfe = 3 * idx(Foot::RF) + 1;
+  struct Result {
+    bool optimal;
+    Vec3 trunk_acc;    // Σλ/m: the CoM acceleration plus g
+    double swing_err;  // |J_j q̈_j + J_b a_b* + J̇q̇ − ẍ_sw| / |ẍ_sw| (a_b* = 0 here)
+  };
+  auto solve = [&](const RobotState& s, const Vec3& foot_ref, bool hard) {
+    WbcParams p = WbcParams::from_config(fx.cfg);
+    p.swing_as_constraint = hard;
+    WholeBodyController wbc(fx.model, terrain, p, 0.004);
+    ref.foot_pos[idx(Foot::RF)] = foot_ref;
+    wbc.update(s, ref);
+    Result r{wbc.last_status() == optim::QpStatus::kOptimal, Vec3::Zero(), 0.0};
+    fx.model.update(s.q, s.v);
+    for (Foot ft : kFeet) r.trunk_acc += wbc.contact_forces()[idx(ft)] / fx.model.total_mass();
+    const Vec3 acc = fx.model.foot_jacobian(Foot::RF).rightCols<kNumJoints>() *
+                         wbc.joint_accelerations().tail<kNumJoints>() +
+                     fx.model.foot_dJdq(Foot::RF);
+    const Vec3 cmd = p.kp_swing.cwiseProduct(foot_ref - fx.model.foot_position(Foot::RF)) +
+                     p.kd_swing.cwiseProduct(-fx.model.foot_velocity(Foot::RF));
+    r.swing_err = (acc - cmd).norm() / std::max(cmd.norm(), 1e-9);
+    return r;
+  };
+  // Free: a 3 cm swing error, joints mid-range.
+  const Result free =
+      solve(fx.state, fx.model.foot_position(Foot::RF) + Vec3(0.02, 0.0, 0.02), false);
+  ASSERT_TRUE(free.optimal);
+  EXPECT_LT(free.swing_err, 0.01);
+  // At the end-stop, at rest (HFE at its 1.22 rad limit), the reference foot where HFE = 1.45
+  // would put it, against the same state with the reference at the foot.
+  RobotState s = fx.state;
+  s.q[7 + hfe] = fx.model.joint_max()[hfe];
+  fx.model.update(s.q, s.v);
+  const Vec3 here = fx.model.foot_position(Foot::RF);
+  Vec3 q_leg = s.q.segment<3>(7 + 3 * idx(Foot::RF));
+  q_leg[1] = 1.45;
+  const Vec3 beyond =
+      fx.model.base_rotation() * fx.model.leg_fk(Foot::RF, q_leg) + fx.model.base_position();
+  const Result still = solve(s, here, false);
+  const Result soft = solve(s, beyond, false);
+  const Result hard = solve(s, beyond, true);
+  ASSERT_TRUE(still.optimal);
+  ASSERT_TRUE(soft.optimal);
+  const double soft_dev = (soft.trunk_acc - still.trunk_acc).norm();
+  const double hard_dev = (hard.trunk_acc - still.trunk_acc).norm();
+  std::printf(
+      "at the end-stop: trunk acceleration change %.3f m/s² (swing as a cost); swing rows: "
+      "%s, change %.2f m/s²\n",
+      soft_dev, hard.optimal ? "solved" : "no solution", hard_dev);
+  EXPECT_LT(soft_dev, 0.1);
+  EXPECT_TRUE(!hard.optimal || hard_dev > 1.0);
 }
 
 TEST(Wbc, JointDependentTorqueLimitsAreEnforced) {

@@ -50,6 +50,9 @@ struct WbcParams {
   Vec3 kp_com, kd_com, kp_base, kd_base;
   // Swing attractor (25)-(26) on the reference foot trajectory.
   Vec3 kp_swing, kd_swing;
+  // Swing task: equality rows (25)-(26) as the paper, or a cost of weight w_swing (ours).
+  bool swing_as_constraint = false;
+  double w_swing = 1e-3;
   // Tracking weights Q (21) and regularization W (20).
   Vec3 w_com, w_base;
   double w_qdd = 1e-4, w_force = 1e-5;
@@ -88,8 +91,8 @@ class WholeBodyController final : public Controller {
   // The QP of the last update, as handed to the solver (benchmarks compare solvers on it).
   auto qp_hessian() const { return H_.topLeftCorner(n_vars_, n_vars_); }
   auto qp_gradient() const { return g_.head(n_vars_); }
-  auto qp_eq_matrix() const { return A_.topLeftCorner(A_.rows(), n_vars_); }
-  auto qp_eq_vector() const { return b_.head(b_.size()); }
+  auto qp_eq_matrix() const { return A_.topLeftCorner(n_eq_, n_vars_); }
+  auto qp_eq_vector() const { return b_.head(n_eq_); }
   auto qp_ineq_matrix() const { return C_.topLeftCorner(n_ineq_, n_vars_); }
   auto qp_ineq_lower() const { return lo_.head(n_ineq_); }
   auto qp_ineq_upper() const { return hi_.head(n_ineq_); }
@@ -109,7 +112,7 @@ class WholeBodyController final : public Controller {
   // QP workspace, sized for 4 stance feet (n = 30, 18 equalities, 44 inequalities).
   MatX H_, A_, C_;
   VecX g_, b_, lo_, hi_;
-  int n_vars_ = 0, n_ineq_ = 0;
+  int n_vars_ = 0, n_eq_ = 0, n_ineq_ = 0;
 
   // Outputs.
   VecJ tau_ff_ = VecJ::Zero();
