@@ -88,6 +88,16 @@ cost:
     # fail (HAA limit, foot outwards). The former 0.22 left a 5 mm CoM window for a 38 cm step
     # across gap25's cheap cells (foothold region 0.17 + reach 0.22 against a 0.385 step).
     box: [0.30, 0.20]
+    # Every foot's HFE (from the predicted trunk pose and the shin keep-out's knee) at least
+    # this far inside HyQ's range at every phase end, rad. Ours: measured on the stairs, the
+    # front HFE reached its 1.22 rad limit in stance with the trunk 0.26 rad nose-up; with 0.1
+    # the plan-only stepping stones (seed 1) stuck at x 1.88 before the goal platform.
+    hfe_margin: 0.05
+    # The swing leg's HFE along its path (mid-swing and 70 % of the swing, the configured step
+    # height) inside HyQ's range by this much, rad. Ours: measured on the pallet, a hind leg
+    # swinging down the far edge reached −1.22 rad, lagged its reference and landed on the edge;
+    # 0.1 here also changed the flat-ground gait (swings reach ±1.0–1.1 rad there).
+    swing_hfe_margin: 0.0
   shin_constraint:          # ours: HyQ's hind knees point forward, its front knees backward; a
     # hind foot before a step up (a front foot after a step down) puts its shin on the edge.
     # Two checks, each shortfall a terrain-boundary violation:
@@ -97,11 +107,13 @@ cost:
     length: 0.15            # m
     step: 0.06              # m
     # (2) at every phase end, every foot's shin, sampled at `samples` points from the foot to
-    #     its knee (leg IK/FK at the foot's offset from its stance point: a hind foot 0.3 m
-    #     behind has its knee 0.31 m ahead and 0.16 m above it), stays `clearance` above the
-    #     terrain (measured: rh_shin on the pallet edge with the foot 0.2–0.3 m behind it).
+    #     its knee, stays `clearance` above the terrain: vertically over the foot's own ground,
+    #     across the shin over a raised edge. The knee comes from the predicted trunk pose (the
+    #     hips follow its pitch and height; PreviewParams::knee, tested against leg IK/FK).
+    #     Measured: rh_shin on the pallet edge with the foot 0.2–0.3 m behind it; lh_shin on
+    #     the stairs' risers with the trunk pitched 0.18–0.34 rad, the edges between 3 samples.
     clearance: 0.03         # m: the shin capsule's radius (0.02) plus a centimetre
-    samples: 3
+    samples: 4              # ours: 6 cm apart along a 45° shin (an edge between two: to 1.5 cm)
 
 solver:
   # CMA-ES (optim::CmaEs, box bounds, linear scaling of each box to [0, 10] as the authors'

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "quadstep/core/math.h"
 #include "quadstep/robot/robot_model.h"
 
 namespace quadstep::planners::coupled {
@@ -58,6 +59,10 @@ Vec2 cop_target(int slot, const FootArray<Vec2>& f) {
   if (slot <= 2) return incenter(f[idx(Foot::RF)], f[idx(Foot::RH)], x);
   return incenter(f[idx(Foot::LF)], f[idx(Foot::LH)], x);
 }
+
+// Fractions of a swing at which the swing leg's HFE range is checked (ours: mid-swing, where the
+// foot is highest, and 0.7, where a hind foot swinging down a step is ahead and still high).
+constexpr std::array<double, 2> kSwingChecks = {0.5, 0.7};
 
 // A forward solution is preferred when its footholds advance this much further in total, m.
 constexpr double kForwardMargin = 0.05;
@@ -200,6 +205,8 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.cost.max_lean = cfg.get_positive(c + "model_constraint.max_lean");
   const auto reach = cfg.get_list(c + "reach_constraint.box", 2);
   p.cost.reach_box = Vec2(reach[0], reach[1]);
+  p.cost.hfe_margin = cfg.get<double>(c + "reach_constraint.hfe_margin");
+  p.cost.swing_hfe_margin = cfg.get<double>(c + "reach_constraint.swing_hfe_margin");
   p.cost.shin_length = cfg.get_positive(c + "shin_constraint.length");
   p.cost.shin_step = cfg.get_positive(c + "shin_constraint.step");
   p.cost.shin_clearance = cfg.get_positive(c + "shin_constraint.clearance");
@@ -244,7 +251,14 @@ PreviewStart preview_start(double t, const Vec3& com, const Vec3& rpy,
 
 PreviewProblem::PreviewProblem(const PreviewParams& preview, const CostParams& cost,
                                const terrain::TerrainModel& terrain)
-    : p_(preview), c_(cost), terrain_(terrain), tan_max_lean_(std::tan(cost.max_lean)) {}
+    : p_(preview), c_(cost), terrain_(terrain), tan_max_lean_(std::tan(cost.max_lean)) {
+  for (int l = 0; l < kNumLegs; ++l)
+    for (int e = 0; e < 4; ++e) {
+      const double margin = e < 2 ? c_.hfe_margin : c_.swing_hfe_margin;
+      const double q = p_.hfe_range[l][e % 2] + (e % 2 == 0 ? margin : -margin);
+      hfe_limit_dir_[l][e] = Vec2(-std::sin(q), -std::cos(q));
+    }
+}
 
 double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<false>(x, nullptr); }
 
@@ -270,6 +284,13 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
   // foothold's ground is looked up at its touch-down below.
   std::array<double, kNumLegs> ground_z;
   for (int l = 0; l < kNumLegs; ++l) ground_z[l] = start_.feet[l].z() - p_.foot_radius;
+  // The feet (sphere centres) and the trunk attitude at each phase end, as append_phase will
+  // execute them: the hips, and so the knees of the shin keep-out, follow the trunk's pitch and
+  // height (on the stairs a pitched-up trunk lowers the hind hips and pushes their knees forward).
+  FootArray<Vec3> feet3 = start_.feet;
+  Vec3 rpy = start_.rpy;
+  double com_z = start_.com_pos.z();
+  const Vec2 heading(cy, sy);
 
   for (int i = 0; i < kNumSlots; ++i) {
     const preview::PhaseRollout& ph = work_[i];
@@ -311,6 +332,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
 
     // (12) and the terrain boundary: the cost of the new foothold; above the threshold (80 % of
     // the maximum) it is a soft-constraint violation.
+    const Vec3 liftoff = ph.swing >= 0 ? feet3[ph.swing] : Vec3::Zero();
     if (ph.swing >= 0) {
       const Vec2& f = ph.feet_end[ph.swing];
       // The foothold region (34 × 28 cm, Fig. 7) around the stance frame of the touch-down CoM:
@@ -337,6 +359,9 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       // new foothold (ahead of a hind foot, behind a front one) rises at most shin_step.
       const double z0 = terrain_.height(f.x(), f.y());
       ground_z[ph.swing] = z0;
+      feet3[ph.swing] =
+          Vec3(f.x(), f.y(),
+               (std::isfinite(z0) ? z0 : feet3[ph.swing].z() - p_.foot_radius) + p_.foot_radius);
       const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
       for (int k = 1; k <= 3 && std::isfinite(z0); ++k) {
         const double s = side * c_.shin_length * k / 3.0;
@@ -347,8 +372,54 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
 
     // Leg reach (ours): every foot at the phase end within a box around its stance-frame point
     // (the foothold region bounds only the touch-down; the body keeps moving afterwards).
-    // Shin keep-out (ours, see CostParams): every foot's shin, foot → knee, above the terrain.
+    // Shin keep-out (ours, see CostParams): every foot's shin, foot → knee, above the terrain,
+    // with the knee from the predicted trunk pose.
     const Vec2 c = ph.end.com_pos.head<2>();
+    const double t_move = ph.swing >= 0 ? ph.duration - p_.load_transfer : ph.duration;
+    const preview::PreviewParams::TrunkEnd trunk = p_.trunk_end(feet3, c, rpy, t_move);
+    const Mat3& R = trunk.R;
+    const Vec3 com3(c.x(), c.y(), trunk.com_z);
+    // HFE inside its range (ours): the thigh (hip → knee) in the trunk frame between the range's
+    // directions; cross2(a, b) = a_x b_z − a_z b_x = |a||b| sin(angle b → a). A front leg folds
+    // to its 1.22 rad limit under a trunk too low above a higher foothold, a hind leg swinging
+    // down a step reaches −1.22 rad (measured on the stairs and the pallet).
+    auto hfe_check = [&](int l, const Mat3& Rb, const Vec3& hip, const Vec3& knee, bool swing) {
+      const Vec3 t = Rb.transpose() * (knee - hip);
+      const Vec2& lo = hfe_limit_dir_[l][swing ? 2 : 0];
+      const Vec2& hi = hfe_limit_dir_[l][swing ? 3 : 1];
+      const double below = lo.x() * t.z() - lo.y() * t.x();  // > 0: past the lower end
+      const double above = t.x() * hi.y() - t.z() * hi.x();  // > 0: past the upper end
+      if (below > 0.0) reach_v2 += below * below;
+      if (above > 0.0) reach_v2 += above * above;
+    };
+    // The swing leg along its path (plan::SwingTrajectory with the configured step height: xy
+    // and z quintics, apex at mid-swing) at fractions of the swing, with the trunk between its
+    // phase-start and phase-end poses (CoM xy linear in time, height quintic, attitude cubic).
+    if (ph.swing >= 0 && t_move > 1e-9) {
+      const Vec3& to = feet3[ph.swing];
+      const double dxy = (to - liftoff).head<2>().norm(), dz = to.z() - liftoff.z();
+      const double apex = std::max(liftoff.z(), to.z()) +
+                          p_.step_height * dxy / std::max(std::hypot(dxy, dz), 1e-9);
+      for (double tau : kSwingChecks) {
+        const double sxy = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        const double h2 = tau < 0.5 ? 2.0 * tau : 2.0 * tau - 1.0;
+        const double sz = h2 * h2 * h2 * (10.0 - 15.0 * h2 + 6.0 * h2 * h2);
+        Vec3 foot;
+        foot.head<2>() = liftoff.head<2>() + sxy * (to - liftoff).head<2>();
+        foot.z() =
+            tau < 0.5 ? liftoff.z() + sz * (apex - liftoff.z()) : apex + sz * (to.z() - apex);
+        const double a = tau * t_move / ph.duration;  // the CoM's share of the phase
+        const Vec2 com_xy = ph.start.com_pos.head<2>() + a * (c - ph.start.com_pos.head<2>());
+        const double att = tau * tau * (3.0 - 2.0 * tau);
+        const Vec3 rpy_t = rpy + att * (trunk.rpy - rpy);
+        const Mat3 Rt = rpy_to_matrix(rpy_t);
+        const Vec3 com_t(com_xy.x(), com_xy.y(), com_z + sxy * (trunk.com_z - com_z));
+        const Vec3 hip = com_t + Rt * p_.hip_from_com[ph.swing];
+        hfe_check(ph.swing, Rt, hip, p_.knee(ph.swing, hip, foot, heading), true);
+      }
+    }
+    rpy = trunk.rpy;
+    com_z = trunk.com_z;
     for (int l = 0; l < kNumLegs; ++l) {
       const Vec2& f = ph.feet_end[l];
       const Vec2 w = f - c;
@@ -357,14 +428,43 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
         const double v = std::abs(off[a]) - c_.reach_box[a];
         if (v > 0) reach_v2 += v * v;
       }
-      const double z0 = ground_z[l];
-      if (!std::isfinite(z0)) continue;  // unknown: the foothold cost already forbids it
-      const Vec2 knee = p_.knee(l, off.x());
+      if (!std::isfinite(ground_z[l])) continue;  // unknown: the foothold cost already forbids it
+      const Vec3 hip = com3 + R * p_.hip_from_com[l];
+      const Vec3 knee = p_.knee(l, hip, feet3[l], heading);
+      hfe_check(l, R, hip, knee, false);
+      // Over the foot's own ground the shin rises from the foot: a vertical gap. Over a raised
+      // surface (an edge, higher than the foot's ground by more than the foot's radius) the gap
+      // is measured across the shin: below a shin inclined by θ it is clearance / cos θ
+      // vertically (measured: a stair edge 2.8 cm below a 45° shin touched its 2 cm capsule).
+      const Vec3 shin = knee - feet3[l];
+      const double cos_t = std::max(shin.head<2>().norm() / std::max(shin.norm(), 1e-9), 0.3);
+      const double edge_gap = c_.shin_clearance / cos_t;
+      // Where the terrain rises between two samples (an edge towards the knee), the edge is
+      // located by two bisections and the shin checked where it crosses it (measured: a stair
+      // riser 1 cm past a sample was missed by the samples alone). Where it falls, the lower
+      // shin end is the sample before, already checked.
+      auto check = [&](double ground, double z) {
+        const double gap = ground > ground_z[l] + p_.foot_radius ? edge_gap : c_.shin_clearance;
+        const double shortfall = ground + gap - z;
+        if (shortfall > 0.0) terrain_v2 += shortfall * shortfall;
+      };
+      double prev_ground = 0.0, prev_u = 0.0;
       for (int k = 1; k <= c_.shin_samples; ++k) {
         const double u = static_cast<double>(k) / c_.shin_samples;
-        const double ground = terrain_.height(f.x() + u * knee.x() * cy, f.y() + u * knee.x() * sy);
-        const double shortfall = ground + c_.shin_clearance - (z0 + p_.foot_radius + u * knee.y());
-        if (shortfall > 0.0) terrain_v2 += shortfall * shortfall;
+        const Vec3 q = feet3[l] + u * shin;
+        const double ground = terrain_.height(q.x(), q.y());
+        check(ground, q.z());
+        if (k > 1 && ground > prev_ground + p_.foot_radius) {
+          double lo = prev_u, hi = u;
+          for (int it = 0; it < 2; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            const Vec3 m = feet3[l] + mid * shin;
+            (terrain_.height(m.x(), m.y()) > prev_ground + p_.foot_radius ? hi : lo) = mid;
+          }
+          check(ground, feet3[l].z() + lo * shin.z());
+        }
+        prev_ground = ground;
+        prev_u = u;
       }
     }
   }

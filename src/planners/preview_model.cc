@@ -94,17 +94,16 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   model.update(q, VecV::Zero());
   const Vec3 com_in_base = model.com_position() - model.base_position();
   for (Foot f : kFeet) p.stance[idx(f)] = (model.default_foot_in_base(f) - com_in_base).head<2>();
-  // Knee offsets over the foot's offset from its stance point (leg IK from the default posture).
-  for (Foot f : kFeet) {
-    const Vec3 nominal_foot = model.default_foot_in_base(f);
-    for (int k = 0; k < kKneeSamples; ++k) {
-      Vec3 q_leg = model.default_posture().segment<3>(3 * idx(f));
-      const Vec3 foot = nominal_foot + Vec3(-kKneeRange + k * kKneeStep, 0.0, 0.0);
-      model.leg_ik(f, foot, q_leg);  // out of reach: the closest solution, still a shin
-      const Vec3 knee = model.knee_in_base(f, q_leg) - model.leg_fk(f, q_leg);
-      p.knee_offset[idx(f)][k] = Vec2(knee.x(), knee.z());
-    }
+  // Leg segment lengths for the shin keep-out's knee.
+  {
+    const Vec3 q0 = model.default_posture().segment<3>(0);
+    const Vec3 knee = model.knee_in_base(Foot::LF, q0);
+    p.thigh_length = (knee - model.hip_in_base(Foot::LF, q0)).norm();
+    p.shin_length = (model.leg_fk(Foot::LF, q0) - knee).norm();
   }
+  for (Foot f : kFeet)
+    p.hfe_range[idx(f)] =
+        Vec2(model.joint_min()[3 * idx(f) + 1], model.joint_max()[3 * idx(f) + 1]);
   // Hips and the leg length limit (the straightest knee within its joint range).
   double full_length = std::numeric_limits<double>::infinity();
   for (Foot f : kFeet) {
@@ -124,16 +123,49 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   return p;
 }
 
-Vec2 PreviewParams::knee(int foot, double dx) const {
-  const double u = std::clamp((dx + kKneeRange) / kKneeStep, 0.0, kKneeSamples - 1.0);
-  const int i = std::min(static_cast<int>(u), kKneeSamples - 2);
-  const double a = u - i;
-  return (1 - a) * knee_offset[foot][i] + a * knee_offset[foot][i + 1];
+Vec3 PreviewParams::knee(int leg, const Vec3& hip, const Vec3& foot, const Vec2& heading) const {
+  // The knee is where the two segments meet, in the plane through hip → foot perpendicular to
+  // the horizontal axis across the heading (the HFE axis of a level trunk): a along hip → foot,
+  // b across it, ahead of the line for a hind leg and behind it for a front one.
+  const Vec3 d3 = foot - hip;
+  const double d = std::max(d3.norm(), 1e-6);
+  const Vec3 u = d3 / d;
+  const double L1 = thigh_length, L2 = shin_length;
+  const double dd = std::min(d, L1 + L2);
+  const double a = (L1 * L1 - L2 * L2 + dd * dd) / (2.0 * dd);
+  const double b = std::sqrt(std::max(L1 * L1 - a * a, 0.0));
+  const Vec3 left(-heading.y(), heading.x(), 0.0);
+  Vec3 n = left.cross(u);  // backward for a foot below the hip
+  const double nn = n.norm();
+  n = nn > 1e-9 ? Vec3(n / nn) : Vec3(-heading.x(), -heading.y(), 0.0);
+  const double side = leg >= idx(Foot::LH) ? 1.0 : -1.0;
+  return hip + a * u - side * b * n;
+}
+
+PreviewParams::TrunkEnd PreviewParams::trunk_end(const FootArray<Vec3>& feet_end,
+                                                 const Vec2& com_xy, const Vec3& rpy_start,
+                                                 double t_move) const {
+  const Vec3 plane = fit_plane(feet_end);
+  const Vec2 rp_target = plane_roll_pitch(plane, rpy_start.z());
+  TrunkEnd out{rpy_start, Mat3::Identity(), 0.0};
+  for (int a = 0; a < 2; ++a) {
+    const double limit = max_angular_acceleration[a] * t_move * t_move / 6.0;
+    out.rpy[a] = rpy_start[a] + std::clamp(rp_target[a] - rpy_start[a], -limit, limit);
+  }
+  out.R = rpy_to_matrix(out.rpy);
+  out.com_z = std::min(
+      plane.x() * com_xy.x() + plane.y() * com_xy.y() + plane.z() - foot_radius + body_height,
+      max_com_height(com_xy, out.R, feet_end));
+  return out;
 }
 
 double PreviewParams::max_com_height(const Vec2& com_xy, const Vec3& rpy,
                                      const FootArray<Vec3>& feet) const {
-  const Mat3 R = rpy_to_matrix(rpy);
+  return max_com_height(com_xy, rpy_to_matrix(rpy), feet);
+}
+
+double PreviewParams::max_com_height(const Vec2& com_xy, const Mat3& R,
+                                     const FootArray<Vec3>& feet) const {
   double z_max = std::numeric_limits<double>::infinity();
   for (int l = 0; l < kNumLegs; ++l) {
     // Hip at CoM height 0; |hip + (0, 0, z) − foot| ≤ L ⇔ z ≤ foot_z − hip_z + √(L² − d²).
@@ -266,15 +298,25 @@ int support_margins(const FootArray<Vec2>& feet, const FootArray<bool>& stance, 
 }
 
 Vec3 fit_plane(const FootArray<Vec3>& points) {
-  // Normal equations of z = a x + b y + c (3×3, closed form, no allocation).
-  Mat3 A = Mat3::Zero();
-  Vec3 rhs = Vec3::Zero();
+  // Least squares z = a x + b y + c about the centroid: a 2×2 system in closed form (no
+  // allocation); collinear points (no plane) give the level plane through the centroid.
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& pt : points) mean += pt;
+  mean /= static_cast<double>(points.size());
+  double sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
   for (const Vec3& pt : points) {
-    const Vec3 r(pt.x(), pt.y(), 1.0);
-    A += r * r.transpose();
-    rhs += r * pt.z();
+    const Vec3 d = pt - mean;
+    sxx += d.x() * d.x();
+    sxy += d.x() * d.y();
+    syy += d.y() * d.y();
+    sxz += d.x() * d.z();
+    syz += d.y() * d.z();
   }
-  return A.ldlt().solve(rhs);
+  const double det = sxx * syy - sxy * sxy;
+  if (!(std::abs(det) > 1e-12 * std::max(1.0, (sxx + syy) * (sxx + syy))))
+    return {0.0, 0.0, mean.z()};
+  const double a = (syy * sxz - sxy * syz) / det, b = (sxx * syz - sxy * sxz) / det;
+  return {a, b, mean.z() - a * mean.x() - b * mean.y()};
 }
 
 Vec2 plane_roll_pitch(const Vec3& plane, double yaw) {
@@ -354,22 +396,13 @@ void append_phase(const PreviewParams& p, const terrain::TerrainModel& terrain,
              ground_or(terrain, xy, state.feet[ph.swing].z() - p.foot_radius) + p.foot_radius);
   }
   // Trunk height from the support plane through the feet (Sec. IV-A1b), attitude aligned with
-  // that plane, each change limited so its rest-to-rest cubic stays under ω̇_max (6Δ/T² ≤ ω̇).
-  const Vec3 plane = fit_plane(feet_end);
+  // that plane (PreviewParams::trunk_end, which the cost predicts with).
   const State e = model.end();
   const double t_move = ph.swing >= 0 ? T - p.load_transfer : T;
-  const Vec2 rp_target = plane_roll_pitch(plane, yaw);
-  Vec3 rpy_end = state.rpy;
-  for (int a = 0; a < 2; ++a) {
-    const double limit = p.max_angular_acceleration[a] * t_move * t_move / 6.0;
-    rpy_end[a] = state.rpy[a] + std::clamp(rp_target[a] - state.rpy[a], -limit, limit);
-  }
-  // The trunk height above the support plane, lowered where a leg would be stretched beyond
-  // max_leg_length (ours: with the trunk pitched on the stairs the hind legs reach their knee
-  // limit and lift off; measured in closed loop).
-  const double z_end = std::min(plane.x() * e.com_pos.x() + plane.y() * e.com_pos.y() + plane.z() -
-                                    p.foot_radius + p.body_height,
-                                p.max_com_height(e.com_pos.head<2>(), rpy_end, feet_end));
+  const PreviewParams::TrunkEnd trunk =
+      p.trunk_end(feet_end, e.com_pos.head<2>(), state.rpy, t_move);
+  const Vec3 rpy_end = trunk.rpy;
+  const double z_end = trunk.com_z;
 
   // The CoM xy of a (sub)phase: the quintic with the exact cart-table state at both ends.
   auto com_segment = [&](double ta, double tb, double za, double zb) {

@@ -389,6 +389,56 @@ void TerrainSpec::finalize() {
     hfield_cache_.push_back(aabb({h.center - h.size / 2, h.center + h.size / 2}, 1.0, 0.0));
     grow(hfield_cache_.back());
   }
+  build_index();
+}
+
+void TerrainSpec::build_index() {
+  // The grid covers the union of the caches' boxes (which include the edge tolerance); cells of
+  // 10 cm, coarser for a very large terrain (at most ~10⁵ cells).
+  index_nx_ = index_ny_ = 0;
+  index_start_.clear();
+  index_items_.clear();
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  auto extend = [&](const std::vector<Cache>& cs) {
+    for (const Cache& k : cs) {
+      x0 = std::min(x0, k.min_x);
+      x1 = std::max(x1, k.max_x);
+      y0 = std::min(y0, k.min_y);
+      y1 = std::max(y1, k.max_y);
+    }
+  };
+  extend(box_cache_);
+  extend(ramp_cache_);
+  extend(hfield_cache_);
+  if (!(x1 > x0 && y1 > y0)) return;
+  index_cell_ = std::max(0.1, std::sqrt((x1 - x0) * (y1 - y0) / 1e5));
+  index_inv_cell_ = 1.0 / index_cell_;
+  index_origin_ = Vec2(x0, y0);
+  index_nx_ = static_cast<int>(std::ceil((x1 - x0) / index_cell_)) + 1;
+  index_ny_ = static_cast<int>(std::ceil((y1 - y0) / index_cell_)) + 1;
+  const size_t n = static_cast<size_t>(index_nx_) * index_ny_;
+  std::vector<std::vector<IndexItem>> cells(n);
+  auto add = [&](const std::vector<Cache>& cs, int kind) {
+    for (size_t i = 0; i < cs.size(); ++i) {
+      const Cache& k = cs[i];
+      const int ax = static_cast<int>(std::floor((k.min_x - x0) / index_cell_));
+      const int bx = static_cast<int>(std::floor((k.max_x - x0) / index_cell_));
+      const int ay = static_cast<int>(std::floor((k.min_y - y0) / index_cell_));
+      const int by = static_cast<int>(std::floor((k.max_y - y0) / index_cell_));
+      for (int iy = std::max(ay, 0); iy <= std::min(by, index_ny_ - 1); ++iy)
+        for (int ix = std::max(ax, 0); ix <= std::min(bx, index_nx_ - 1); ++ix)
+          cells[static_cast<size_t>(iy) * index_nx_ + ix].push_back({kind, static_cast<int>(i)});
+    }
+  };
+  add(box_cache_, 0);
+  add(ramp_cache_, 1);
+  add(hfield_cache_, 2);
+  index_start_.reserve(n + 1);
+  index_start_.push_back(0);
+  for (const auto& c : cells) {
+    index_items_.insert(index_items_.end(), c.begin(), c.end());
+    index_start_.push_back(static_cast<int>(index_items_.size()));
+  }
 }
 
 FootArray<Vec2> TerrainSpec::start_footprint() const {
@@ -434,62 +484,82 @@ void TerrainSpec::build_cost_grid() {
 // ---------------------------------------------------------------------------------------------
 // Exact queries
 
+// Boxes: the top face, in the box frame rotated by yaw.
+inline void TerrainSpec::top_of_box(int i, double x, double y, Hit& best) const {
+  const Cache& k = box_cache_[i];
+  if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) return;
+  const BoxElement& b = boxes_[i];
+  const double dx = x - b.center.x(), dy = y - b.center.y();
+  const double lx = k.c * dx + k.s * dy, ly = -k.s * dx + k.c * dy;
+  if (std::abs(lx) > b.size.x() / 2 + kEdgeEps || std::abs(ly) > b.size.y() / 2 + kEdgeEps) return;
+  const double z = b.center.z() + b.size.z() / 2;
+  if (z > best.z) best = {0, static_cast<int>(i), z};
+}
+
+// Ramps: the plane z = from.z + u tan(angle) over 0 <= u <= length, |v| <= width / 2. The MJCF
+// box's end faces are perpendicular to the slope, so at the high end the solid reaches
+// thickness * |sin(angle)| further in plan view below the top edge: that sliver is part of
+// the ground truth too (kind 3), so height() matches what the simulator's rays hit.
+inline void TerrainSpec::top_of_ramp(int i, double x, double y, Hit& best) const {
+  const Cache& k = ramp_cache_[i];
+  if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) return;
+  const RampElement& m = ramps_[i];
+  const double dx = x - m.from.x(), dy = y - m.from.y();
+  const double u = k.c * dx + k.s * dy, v = -k.s * dx + k.c * dy;
+  if (std::abs(v) > m.width / 2 + kEdgeEps) return;
+  if (u >= -kEdgeEps && u <= m.length + kEdgeEps) {
+    const double z = m.from.z() + std::clamp(u, 0.0, m.length) * std::tan(m.angle);
+    if (z > best.z) best = {1, static_cast<int>(i), z};
+    return;
+  }
+  // Beyond the high edge: the end face falls at cot(|angle|) per metre.
+  const double du = m.angle > 0 ? u - m.length : -u;
+  const double sa = std::abs(std::sin(m.angle));
+  if (sa == 0.0 || du < 0.0 || du > m.thickness * sa) return;
+  const double z_edge = m.from.z() + (m.angle > 0 ? m.length * std::tan(m.angle) : 0.0);
+  const double z = z_edge - du * std::cos(m.angle) / sa;
+  if (z > best.z) best = {3, static_cast<int>(i), z};
+}
+
+// Height fields: bilinear between samples.
+inline void TerrainSpec::top_of_hfield(int i, double x, double y, Hit& best) const {
+  const Cache& k = hfield_cache_[i];
+  if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) return;
+  const HeightFieldElement& h = heightfields_[i];
+  const double fc =
+      std::clamp((x - (h.center.x() - h.size.x() / 2)) / h.size.x(), 0.0, 1.0) * (h.cols - 1);
+  const double fr =
+      std::clamp((y - (h.center.y() - h.size.y() / 2)) / h.size.y(), 0.0, 1.0) * (h.rows - 1);
+  const int c0 = std::min(static_cast<int>(fc), h.cols - 2);
+  const int r0 = std::min(static_cast<int>(fr), h.rows - 2);
+  const double tc = fc - c0, tr = fr - r0;
+  const double* row0 = &h.heights[static_cast<size_t>(r0) * h.cols];
+  const double* row1 = row0 + h.cols;
+  const double z = h.base_z + (1 - tr) * ((1 - tc) * row0[c0] + tc * row0[c0 + 1]) +
+                   tr * ((1 - tc) * row1[c0] + tc * row1[c0 + 1]);
+  if (z > best.z) best = {2, static_cast<int>(i), z};
+}
+
 TerrainSpec::Hit TerrainSpec::top_at(double x, double y) const {
   Hit best;
   best.z = -std::numeric_limits<double>::infinity();
-  // Boxes: the top face, in the box frame rotated by yaw.
-  for (size_t i = 0; i < boxes_.size(); ++i) {
-    const Cache& k = box_cache_[i];
-    if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) continue;
-    const BoxElement& b = boxes_[i];
-    const double dx = x - b.center.x(), dy = y - b.center.y();
-    const double lx = k.c * dx + k.s * dy, ly = -k.s * dx + k.c * dy;
-    if (std::abs(lx) > b.size.x() / 2 + kEdgeEps || std::abs(ly) > b.size.y() / 2 + kEdgeEps)
-      continue;
-    const double z = b.center.z() + b.size.z() / 2;
-    if (z > best.z) best = {0, static_cast<int>(i), z};
-  }
-  // Ramps: the plane z = from.z + u tan(angle) over 0 <= u <= length, |v| <= width / 2. The MJCF
-  // box's end faces are perpendicular to the slope, so at the high end the solid reaches
-  // thickness * |sin(angle)| further in plan view below the top edge: that sliver is part of
-  // the ground truth too (kind 3), so height() matches what the simulator's rays hit.
-  for (size_t i = 0; i < ramps_.size(); ++i) {
-    const Cache& k = ramp_cache_[i];
-    if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) continue;
-    const RampElement& m = ramps_[i];
-    const double dx = x - m.from.x(), dy = y - m.from.y();
-    const double u = k.c * dx + k.s * dy, v = -k.s * dx + k.c * dy;
-    if (std::abs(v) > m.width / 2 + kEdgeEps) continue;
-    if (u >= -kEdgeEps && u <= m.length + kEdgeEps) {
-      const double z = m.from.z() + std::clamp(u, 0.0, m.length) * std::tan(m.angle);
-      if (z > best.z) best = {1, static_cast<int>(i), z};
-      continue;
+  if (index_nx_ == 0) return best;
+  const double fx = (x - index_origin_.x()) * index_inv_cell_;
+  const double fy = (y - index_origin_.y()) * index_inv_cell_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < index_nx_ && fy < index_ny_)) return best;
+  const size_t cell = static_cast<size_t>(static_cast<int>(fy)) * index_nx_ + static_cast<int>(fx);
+  for (int k = index_start_[cell]; k < index_start_[cell + 1]; ++k) {
+    const IndexItem& it = index_items_[k];
+    switch (it.kind) {
+      case 0:
+        top_of_box(it.index, x, y, best);
+        break;
+      case 1:
+        top_of_ramp(it.index, x, y, best);
+        break;
+      default:
+        top_of_hfield(it.index, x, y, best);
     }
-    // Beyond the high edge: the end face falls at cot(|angle|) per metre.
-    const double du = m.angle > 0 ? u - m.length : -u;
-    const double sa = std::abs(std::sin(m.angle));
-    if (sa == 0.0 || du < 0.0 || du > m.thickness * sa) continue;
-    const double z_edge = m.from.z() + (m.angle > 0 ? m.length * std::tan(m.angle) : 0.0);
-    const double z = z_edge - du * std::cos(m.angle) / sa;
-    if (z > best.z) best = {3, static_cast<int>(i), z};
-  }
-  // Height fields: bilinear between samples.
-  for (size_t i = 0; i < heightfields_.size(); ++i) {
-    const Cache& k = hfield_cache_[i];
-    if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) continue;
-    const HeightFieldElement& h = heightfields_[i];
-    const double fc =
-        std::clamp((x - (h.center.x() - h.size.x() / 2)) / h.size.x(), 0.0, 1.0) * (h.cols - 1);
-    const double fr =
-        std::clamp((y - (h.center.y() - h.size.y() / 2)) / h.size.y(), 0.0, 1.0) * (h.rows - 1);
-    const int c0 = std::min(static_cast<int>(fc), h.cols - 2);
-    const int r0 = std::min(static_cast<int>(fr), h.rows - 2);
-    const double tc = fc - c0, tr = fr - r0;
-    const double* row0 = &h.heights[static_cast<size_t>(r0) * h.cols];
-    const double* row1 = row0 + h.cols;
-    const double z = h.base_z + (1 - tr) * ((1 - tc) * row0[c0] + tc * row0[c0 + 1]) +
-                     tr * ((1 - tc) * row1[c0] + tc * row1[c0 + 1]);
-    if (z > best.z) best = {2, static_cast<int>(i), z};
   }
   return best;
 }

@@ -186,13 +186,11 @@ TEST(CoupledClosedLoop, DISABLED_CrossesTheSteppingStonesOnTheSensedMap) {
                 "stepping_stones_sensed");
 }
 
-// Stairs up: to the middle of the 0.42 m top (x 1.76..2.72), all four feet on it.
-// NOT MET (disabled, the bar is unchanged): plan-only the planner climbs all the stairs
-// (tests/planners), but in closed loop, at CoM x 0.83 during the RF swing onto the second step, the
-// stance LF on the first step slides backwards (x 1.19 → 0.78 in 0.2 s), the hind feet lift, the
-// WBC's QP turns infeasible (fallback to the last forces) and the LF shin hits the first riser's
-// edge: a fall at CoM x 0.87 m of 2.24.
-TEST(CoupledClosedLoop, DISABLED_ClimbsTheStairs) {
+// Stairs up: to the middle of the 0.42 m top (x 1.76..2.72), all four feet on it. Needs the
+// WBC's swing task as a cost (a front HFE at its end-stop otherwise pushes the trunk up) and the
+// planner's knees and HFE ranges from the predicted trunk pose (the shins otherwise touch the
+// risers with the trunk pitched up to 0.34 rad).
+TEST(CoupledClosedLoop, ClimbsTheStairs) {
   expect_course(run_course("stairs", 40.0, 2.24), "stairs");
 }
 

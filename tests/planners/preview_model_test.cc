@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/robot/robot_model.h"
 #include "quadstep/terrain/terrain_spec.h"
@@ -161,25 +164,47 @@ TEST(PreviewModel, LiftoffStepVariablesPlaceTheSameFootholds) {
   EXPECT_NEAR(ex.y(), 0.0, 1e-12);
 }
 
-TEST(PreviewModel, KneeTableMatchesLegKinematics) {
-  // The shin keep-out's knee table (linear between 5 cm samples) against leg IK + FK at offsets
-  // between the samples; hind knees ahead of the foot, front knees behind.
+TEST(PreviewModel, KneeMatchesLegKinematicsOnAPitchedTrunk) {
+  // The shin keep-out's planar knee against leg IK + FK (reachable feet) with the trunk pitched
+  // (nose up on the stairs, down) and feet ahead of, under and behind their hips at three heights.
   const PreviewParams p = params();
   robot::RobotModel& m = hyq();
-  for (Foot f : kFeet)
-    for (double dx : {-0.275, -0.125, 0.0, 0.135, 0.285}) {
-      Vec3 q = m.default_posture().segment<3>(3 * idx(f));
-      ASSERT_TRUE(m.leg_ik(f, m.default_foot_in_base(f) + Vec3(dx, 0.0, 0.0), q));
-      const Vec3 direct = m.knee_in_base(f, q) - m.leg_fk(f, q);
-      const Vec2 table = p.knee(idx(f), dx);
-      EXPECT_NEAR(table.x(), direct.x(), 0.005) << idx(f) << " dx " << dx;
-      EXPECT_NEAR(table.y(), direct.z(), 0.005) << idx(f) << " dx " << dx;
-      EXPECT_GT(table.y(), 0.1);
-      if (f == Foot::LH || f == Foot::RH)
-        EXPECT_GT(table.x(), 0.0);
-      else
-        EXPECT_LT(table.x(), 0.0);
-    }
+  int checked = 0;
+  double max_xz = 0.0, max_y = 0.0, max_hfe = 0.0;
+  for (double pitch : {-0.3, -0.15, 0.0, 0.2})
+    for (Foot f : kFeet)
+      for (double dx : {-0.25, -0.1, 0.0, 0.1, 0.25})
+        for (double dz : {-0.04, 0.0, 0.04}) {
+          const Mat3 R = rpy_to_matrix(Vec3(0.0, pitch, 0.0));
+          const Vec3 nominal = m.default_foot_in_base(f);
+          // A foot at (dx, dz) from its nominal point in the world, the trunk pitched about its
+          // origin.
+          const Vec3 foot_w = R * nominal + Vec3(dx, 0.0, dz);
+          Vec3 q = m.default_posture().segment<3>(3 * idx(f));
+          if (!m.leg_ik(f, R.transpose() * foot_w, q)) continue;
+          const Vec3 knee_w = R * m.knee_in_base(f, q);
+          const Vec3 hip_w = R * m.hip_in_base(f, q);
+          const Vec3 k = p.knee(idx(f), hip_w, foot_w, Vec2(1.0, 0.0));
+          // Along the heading and up within 1 cm; across it the HAA tilt of the leg's plane,
+          // which the planar knee ignores, within 3.5 cm (the terrain's edges run across).
+          const std::string where = std::to_string(idx(f)) + " pitch " + std::to_string(pitch) +
+                                    " dx " + std::to_string(dx) + " dz " + std::to_string(dz);
+          EXPECT_NEAR(k.x(), knee_w.x(), 0.01) << where;
+          EXPECT_NEAR(k.z(), knee_w.z(), 0.01) << where;
+          EXPECT_NEAR(k.y(), knee_w.y(), 0.035) << where;
+          max_xz = std::max({max_xz, std::abs(k.x() - knee_w.x()), std::abs(k.z() - knee_w.z())});
+          max_y = std::max(max_y, std::abs(k.y() - knee_w.y()));
+          EXPECT_GT(k.z() - foot_w.z(), 0.05);
+          // The HFE angle the cost's joint-range check reads off the thigh (trunk frame).
+          const Vec3 t = R.transpose() * (k - hip_w);
+          EXPECT_NEAR(std::atan2(-t.x(), -t.z()), q[1], 0.03) << where;
+          max_hfe = std::max(max_hfe, std::abs(std::atan2(-t.x(), -t.z()) - q[1]));
+          ++checked;
+        }
+  EXPECT_GT(checked, 200);
+  std::printf(
+      "knee vs leg IK/FK over %d poses: max error %.1f mm along/up, %.1f mm across, HFE %.3f rad\n",
+      checked, 1e3 * max_xz, 1e3 * max_y, max_hfe);
 }
 
 TEST(PreviewModel, ZeroDurationPhasesChangeNothing) {

@@ -150,6 +150,11 @@ class TerrainSpec : public TerrainModel {
     double z = 0.0;
   };
   Hit top_at(double x, double y) const;
+  // One element's top at (x, y), kept in `best` if higher (the tests of top_at).
+  void top_of_box(int i, double x, double y, Hit& best) const;
+  void top_of_ramp(int i, double x, double y, Hit& best) const;
+  void top_of_hfield(int i, double x, double y, Hit& best) const;
+  void build_index();
 
   // Per-element cache for fast queries: plan-view AABB and yaw cos/sin.
   struct Cache {
@@ -166,6 +171,19 @@ class TerrainSpec : public TerrainModel {
   std::vector<RampElement> ramps_;
   std::vector<HeightFieldElement> heightfields_;
   std::vector<Cache> box_cache_, ramp_cache_, hfield_cache_;
+  // Spatial index of top_at (ours): a uniform grid over the elements' plan-view boxes, each cell
+  // listing the elements that overlap it in top_at's order (boxes, ramps, height fields, each by
+  // index), so a query tests 1–3 elements instead of all (the planner's cost makes ~150 height
+  // queries per evaluation; the stepping stones have 31 boxes).
+  struct IndexItem {
+    int kind;  // 0 box, 1 ramp, 2 height field
+    int index;
+  };
+  double index_cell_ = 0.1, index_inv_cell_ = 10.0;
+  Vec2 index_origin_ = Vec2::Zero();
+  int index_nx_ = 0, index_ny_ = 0;
+  std::vector<int> index_start_;
+  std::vector<IndexItem> index_items_;
   Bounds bounds_;
 
   HeightDeviationParams cost_params_;

@@ -51,14 +51,21 @@ struct CostParams {
   double max_pendulum_length = 0.65;  // ‖x − p‖ upper bound (14), m
   double max_lean = 0.25;             // atan(|x − p|_xy / h) per axis (14), rad
   Vec2 reach_box{0.30, 0.20};         // stance foot offset from its stance-frame point, m
+  // Every foot's HFE, from the knee below, at least this far inside its joint range at every
+  // phase end, rad (ours; a reach violation of thigh_length·sin(excess) m).
+  double hfe_margin = 0.1;
+  // The same for the swing leg along its path (at fractions of the swing), rad (ours).
+  double swing_hfe_margin = 0.0;
   // Shin keep-out (ours): HyQ's hind knees point forward and its front knees backward, so a
   // hind foot just before a step up (a front foot just after a step down) puts its shin on the
   // edge. Two checks, both terrain_boundary violations:
   //  - at touch-down: within `shin_length` ahead of a hind foothold (behind a front one) the
   //    terrain rises at most `shin_step` above it (tuned in closed loop on the pallet/stairs);
-  //  - at every phase end, for every foot: the shin (foot → knee at the foot's offset from its
-  //    stance point, PreviewParams::knee) sampled at `shin_samples` points stays
-  //    `shin_clearance` above the terrain (a stretched hind leg has its knee 0.3 m ahead).
+  //  - at every phase end, for every foot: the shin (foot → knee, PreviewParams::knee with the
+  //    hip from the predicted trunk pose) sampled at `shin_samples` points, an edge between two
+  //    located by bisection, stays `shin_clearance` above the terrain (vertically over the
+  //    foot's own ground, across the shin over a raised edge; a stretched hind leg has its knee
+  //    0.3 m ahead).
   double shin_length = 0.15;
   double shin_step = 0.06;
   double shin_clearance = 0.03;
@@ -105,6 +112,9 @@ class PreviewProblem final : public optim::Objective {
   CostParams c_;
   const terrain::TerrainModel& terrain_;
   double tan_max_lean_;
+  // Per leg, the thigh directions (trunk x, z) at the HFE range's ends moved in by hfe_margin
+  // (0, 1: lower, upper) and by swing_hfe_margin (2, 3).
+  FootArray<std::array<Vec2, 4>> hfe_limit_dir_{};
   PreviewStart start_;
   Vec2 command_ = Vec2::Zero();
   preview::Rollout work_{};

@@ -82,16 +82,19 @@ struct PreviewParams {
   double clearance = 0.08;
   int clearance_samples = 16;
 
-  // Shin geometry (ours, for the shin keep-out of the cost): the knee's offset from the foot
-  // (along the heading, up) as a function of the foot's offset from its stance-frame point along
-  // the heading, trunk level at its nominal height; sampled every kKneeStep over ±kKneeRange
-  // (leg IK + FK of RobotModel). HyQ's hind knees point forward, its front knees backward: a
-  // hind foot 0.3 m behind its stance point has its knee 0.31 m ahead of it.
-  static constexpr double kKneeStep = 0.05, kKneeRange = 0.40;
-  static constexpr int kKneeSamples = 17;
-  FootArray<std::array<Vec2, kKneeSamples>> knee_offset{};
-  // The knee offset for a foot `dx` along the heading from its stance point (linear, clamped).
-  Vec2 knee(int foot, double dx) const;
+  // Shin geometry (ours, for the shin keep-out of the cost): HFE → KFE and KFE → foot-sphere
+  // centre, m (RobotModel at the default posture). HyQ's hind knees point forward, its front
+  // knees backward.
+  double thigh_length = 0.35, shin_length = 0.35;
+  // HFE joint range per leg (min, max), rad (RobotModel): the thigh's direction in the trunk's
+  // sagittal plane is (−sin q, −cos q) (x forward, z up).
+  FootArray<Vec2> hfe_range{Vec2(-1.0, 1.0), Vec2(-1.0, 1.0), Vec2(-1.0, 1.0), Vec2(-1.0, 1.0)};
+  // The knee of leg `leg` with its hip (HFE axis) at `hip` and its foot-sphere centre at `foot`
+  // (world): the planar two-link solution in the vertical plane along `heading` = (cos yaw,
+  // sin yaw) (exact
+  // for a level trunk roll and HAA in that plane; the knee does not depend on the pitch, which
+  // only moves the hip). A foot out of reach gives the straight leg.
+  Vec3 knee(int leg, const Vec3& hip, const Vec3& foot, const Vec2& heading) const;
 
   // Leg length limit for the trunk height (ours): each hip (HFE axis, relative to the CoM in the
   // base frame at the default posture) stays within max_leg_extension × the leg's full length
@@ -101,6 +104,21 @@ struct PreviewParams {
   // Highest CoM z at `com_xy` with attitude `rpy` for which every hip is within max_leg_length
   // of its foot in `feet` (sphere centres); +inf if no foot limits it.
   double max_com_height(const Vec2& com_xy, const Vec3& rpy, const FootArray<Vec3>& feet) const;
+  double max_com_height(const Vec2& com_xy, const Mat3& R, const FootArray<Vec3>& feet) const;
+
+  // Trunk attitude and CoM height at the end of a phase (Sec. IV-A1b) whose feet end at
+  // `feet_end` (sphere centres) and CoM at `com_xy`, from the attitude `rpy_start`, moving for
+  // `t_move` s: roll and pitch towards the support plane through the feet, each change limited
+  // so its rest-to-rest cubic stays under ω̇_max (6Δ/T² ≤ ω̇); the CoM body_height above that
+  // plane, lowered where a leg would be stretched beyond max_leg_length. append_phase executes
+  // it, the cost predicts with it. No allocation.
+  struct TrunkEnd {
+    Vec3 rpy;
+    Mat3 R;  // rpy_to_matrix(rpy)
+    double com_z;
+  };
+  TrunkEnd trunk_end(const FootArray<Vec3>& feet_end, const Vec2& com_xy, const Vec3& rpy_start,
+                     double t_move) const;
 
   // Reads config/coupled.yaml ("coupled.preview.*") and the robot's kinematic data (stance
   // frame, centroidal inertia, mass). Updates `model` at its default posture.
