@@ -442,6 +442,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   }
   const VecX& mean = candidates[best_c];
   const optim::CmaEsResult& warm = warm_.minimize(problem_, mean);
+  out.work.warm += warm.evaluations;
   out.x = warm.best_x;
   out.cost = problem_.breakdown(out.x);
   {
@@ -456,6 +457,8 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     // Cold retry: large σ and IPOP restarts, from the same mean; keep the better.
     out.retried = true;
     const optim::CmaEsResult& cold = cold_.minimize(problem_, out.x);
+    out.work.cold += cold.evaluations;
+    ++out.work.cold_runs;
     const CostBreakdown b = problem_.breakdown(cold.best_x);
     if ((b.feasible() && !out.cost.feasible()) || b.total < out.cost.total) {
       out.x = cold.best_x;
@@ -475,10 +478,16 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
         if (ph.swing >= 0 && ph.duration > 1e-9) a += ph.feet_end[ph.swing].dot(dir);
       return a;
     };
-    VecX fx = warm_.minimize(problem_, candidates[3]).best_x;
+    const optim::CmaEsResult& fw = warm_.minimize(problem_, candidates[3]);
+    out.work.forward += fw.evaluations;
+    ++out.work.forward_runs;
+    VecX fx = fw.best_x;
     CostBreakdown fb = problem_.breakdown(fx);
     if (!fb.feasible()) {
-      fx = cold_.minimize(problem_, fx).best_x;
+      const optim::CmaEsResult& fc = cold_.minimize(problem_, fx);
+      out.work.forward_cold += fc.evaluations;
+      ++out.work.forward_cold_runs;
+      fx = fc.best_x;
       fb = problem_.breakdown(fx);
     }
     if (fb.feasible() && (!out.cost.feasible() || advance(fx) > advance(out.x) + kForwardMargin)) {
@@ -596,12 +605,15 @@ bool RecedingPlanner::step() {
     CycleResult slow = planner_.optimize(state_, scale * command, x_);
     slow.seconds += last_cycle_.seconds;
     slow.evaluations += last_cycle_.evaluations;
+    slow.work.add(last_cycle_.work);
+    ++slow.work.slow_cycles;
     slow.retried = true;
     last_cycle_ = std::move(slow);
   }
   const CycleResult& res = last_cycle_;
   cycle_seconds_.push_back(res.seconds);
   cycle_evals_.push_back(res.evaluations);
+  work_.add(res.work);
   retries_ += res.retried ? 1 : 0;
   if (!res.feasible) {
     // Never execute an infeasible plan: hold (four feet down, CoM to rest inside the polygon),

@@ -148,6 +148,23 @@ struct CoupledParams {
   static CoupledParams from_config(const Config& cfg, robot::RobotModel& model);
 };
 
+// Where a cycle's CMA-ES work went (reports, bench/): evaluations and runs of each kind.
+struct CycleWork {
+  long warm = 0, cold = 0, forward = 0, forward_cold = 0;  // evaluations
+  int cold_runs = 0, forward_runs = 0, forward_cold_runs = 0;
+  int slow_cycles = 0;  // half- and zero-speed cycles after an infeasible one
+  void add(const CycleWork& o) {
+    warm += o.warm;
+    cold += o.cold;
+    forward += o.forward;
+    forward_cold += o.forward_cold;
+    cold_runs += o.cold_runs;
+    forward_runs += o.forward_runs;
+    forward_cold_runs += o.forward_cold_runs;
+    slow_cycles += o.slow_cycles;
+  }
+};
+
 struct CycleResult {
   VecX x;
   CostBreakdown cost;
@@ -155,6 +172,7 @@ struct CycleResult {
   bool retried = false;
   long evaluations = 0;
   double seconds = 0.0;
+  CycleWork work;
 };
 
 // One cycle: CMA-ES on the PreviewProblem, warm (small σ from the previous solution) and, if the
@@ -219,6 +237,8 @@ class RecedingPlanner {
   int holds() const { return holds_total_; }
   int infeasible_cycles() const { return infeasible_; }
   int retries() const { return retries_; }
+  // The CMA-ES work of all cycles so far.
+  const CycleWork& work() const { return work_; }
 
  private:
   void commit(const preview::PhaseRollout& ph);
@@ -236,6 +256,7 @@ class RecedingPlanner {
   bool done_ = false, failed_ = false;
   int holds_ = 0, holds_total_ = 0, infeasible_ = 0, retries_ = 0;
   CycleResult last_cycle_;
+  CycleWork work_;
   std::vector<double> cycle_seconds_;
   std::vector<long> cycle_evals_;
   std::vector<Touchdown> touchdowns_;
