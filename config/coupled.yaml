@@ -125,6 +125,16 @@ solver:
   # TolFun (optim::CmaEsOptions::f_tolerance): a run stops when the best cost over the last
   # 10 + 30n/λ generations and the current generation's costs both span less than this. Ours.
   f_tolerance: 1.0e-9
+  # Good enough (optim::CmaEsOptions::stagnation_*, ours): a run stops once its best cost is
+  # below the smallest soft-constraint offset (feasible) and improved by at most
+  # stagnation_tolerance (relative) over the last stagnation_generations (0 = off). The retries
+  # ran their 1000 generations to the cap (feasible after 150-350, then 2-5 → ~1 cost units);
+  # plan-only over the 5 courses × 3 seeds, 15 of 15 goals with and without, CMA-ES evaluations
+  # 26.6 M → 14.9 M (retry 20 / 5 %; 30 / 1 %: 20.4 M; 10 / 10 %: 15.3 M). The warm run with
+  # 20 / 1 % missed a goal (stairs seed 3): it stays off.
+  stagnation_generations: 0
+  stagnation_generations_retry: 20
+  stagnation_tolerance: 5.0e-2
 
 horizon:
   # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds

@@ -92,6 +92,8 @@ const char* to_string(CmaEsStop reason) {
       return "sigma_tolerance";
     case CmaEsStop::kConditionLimit:
       return "condition_limit";
+    case CmaEsStop::kStagnation:
+      return "stagnation";
   }
   return "unknown";
 }
@@ -164,6 +166,7 @@ CmaEs::CmaEs(int dimension, const CmaEsOptions& options) : n_(dimension), opt_(o
   gamma_ = VecX::Zero(n_);
   best_hist_ = VecX::Zero(history_capacity_);
   iqr_hist_ = VecX::Zero(history_capacity_);
+  stall_hist_ = VecX::Zero(std::max(1L, opt_.stagnation_generations + 1));
   result_.best_x = VecX::Zero(n_);
   rng_.seed(opt_.seed);
   reserve(capacity);
@@ -246,6 +249,7 @@ void CmaEs::start(const Eigen::Ref<const VecX>& x0) {
   result_.final_lambda = lambda_;
   result_.final_sigma = opt_.sigma0;
   result_.reason = CmaEsStop::kRunning;
+  stall_len_ = stall_pos_ = 0;
   reset_run(start_mean_);
 }
 
@@ -403,6 +407,11 @@ void CmaEs::tell(const Eigen::Ref<const VecX>& f) {
   best_hist_(best_hist_pos_) = raw_f_(k_best);
   best_hist_pos_ = (best_hist_pos_ + 1) % len;
   best_hist_len_ = std::min(best_hist_len_ + 1, len);
+  // Best so far (all restarts) for the stagnation stop: the last K + 1 generations.
+  const int stall_cap = static_cast<int>(stall_hist_.size());
+  stall_hist_(stall_pos_) = result_.best_f;
+  stall_pos_ = (stall_pos_ + 1) % stall_cap;
+  stall_len_ = std::min(stall_len_ + 1, stall_cap);
 
   stop_ = check_termination();
   result_.final_lambda = lambda_;
@@ -456,6 +465,15 @@ CmaEsStop CmaEs::check_termination() {
   if (opt_.max_generations > 0 && result_.generations >= opt_.max_generations) {
     return CmaEsStop::kMaxGenerations;
   }
+  // Good enough and stagnating: the best so far against the one K generations ago (the oldest
+  // entry of the full ring, at the write position).
+  if (opt_.stagnation_generations > 0 && result_.best_f <= opt_.stagnation_level &&
+      stall_len_ == static_cast<int>(stall_hist_.size())) {
+    const double old = stall_hist_(stall_pos_);
+    if (old - result_.best_f <= opt_.stagnation_tolerance * std::abs(result_.best_f)) {
+      return CmaEsStop::kStagnation;
+    }
+  }
   // TolFun: stagnating best values and a flat current generation.
   const int len = std::min(tolfun_history(n_, lambda_), history_capacity_);
   if (best_hist_len_ >= len) {
@@ -486,7 +504,7 @@ CmaEsStop CmaEs::step(Objective& objective) {
 
 bool CmaEs::is_global_stop(CmaEsStop reason) {
   return reason == CmaEsStop::kMaxEvaluations || reason == CmaEsStop::kMaxGenerations ||
-         reason == CmaEsStop::kTargetReached;
+         reason == CmaEsStop::kTargetReached || reason == CmaEsStop::kStagnation;
 }
 
 bool CmaEs::restart() {

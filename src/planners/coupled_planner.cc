@@ -27,6 +27,13 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   o.max_restarts = cold ? p.solver.retry_restarts : 0;
   o.preallocate_restarts = true;
   o.min_eigen_gap = p.solver.min_eigen_gap;
+  // Feasible below the smallest offset: any violated soft constraint adds more than its offset.
+  const CostParams& c = p.cost;
+  o.stagnation_level = std::min({c.cop.offset, c.model.offset, c.terrain_boundary.offset,
+                                 c.reach.offset});
+  o.stagnation_generations =
+      cold ? p.solver.stagnation_generations_retry : p.solver.stagnation_generations;
+  o.stagnation_tolerance = p.solver.stagnation_tolerance;
   return o;
 }
 
@@ -215,6 +222,9 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
   p.solver.min_eigen_gap = cfg.get<long>(s + "min_eigen_gap");
   p.solver.f_tolerance = cfg.get_positive(s + "f_tolerance");
+  p.solver.stagnation_generations = cfg.get<long>(s + "stagnation_generations");
+  p.solver.stagnation_generations_retry = cfg.get<long>(s + "stagnation_generations_retry");
+  p.solver.stagnation_tolerance = cfg.get_positive(s + "stagnation_tolerance");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");
@@ -454,6 +464,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     }
   }
   if (!out.cost.feasible()) {
+    ++out.work.warm_infeasible;
     // Cold retry: large σ and IPOP restarts, from the same mean; keep the better.
     out.retried = true;
     const optim::CmaEsResult& cold = cold_.minimize(problem_, out.x);
@@ -483,7 +494,8 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     ++out.work.forward_runs;
     VecX fx = fw.best_x;
     CostBreakdown fb = problem_.breakdown(fx);
-    if (!fb.feasible()) {
+    const bool forward_retried = !fb.feasible();
+    if (forward_retried) {
       const optim::CmaEsResult& fc = cold_.minimize(problem_, fx);
       out.work.forward_cold += fc.evaluations;
       ++out.work.forward_cold_runs;
@@ -493,6 +505,8 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     if (fb.feasible() && (!out.cost.feasible() || advance(fx) > advance(out.x) + kForwardMargin)) {
       out.x = fx;
       out.cost = fb;
+      ++out.work.forward_taken;
+      out.work.forward_retry_taken += forward_retried ? 1 : 0;
     }
   }
   out.feasible = out.cost.feasible();

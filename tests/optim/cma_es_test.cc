@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 #include <numbers>
+#include <vector>
 
 #include "support/alloc_counter.h"
 
@@ -291,6 +292,63 @@ TEST(CmaEs, TerminationCriteria) {
     EXPECT_EQ(es.minimize(ellipsoid, VecX::Ones(n)).reason, CmaEsStop::kConditionLimit);
     EXPECT_GT(es.condition(), 1e3);
   }
+}
+
+// A sphere with a soft constraint as the coupled planner's: x_0 >= 1, else 1000 + 1e4·violation
+// (every feasible cost below the offset 1000).
+double penalized_sphere(const Eigen::Ref<const VecX>& x) {
+  const double v = std::max(0.0, 1.0 - x(0));
+  return (x - VecX::Constant(x.size(), 0.5)).squaredNorm() + (v > 0 ? 1000.0 + 1e4 * v : 0.0);
+}
+
+TEST(CmaEs, StagnationStopsOnceGoodEnoughAndNotImproving) {
+  const int n = 6;
+  const long k = 10;
+  CmaEsOptions opt;
+  opt.sigma0 = 1.0;
+  opt.max_generations = 2000;
+  opt.max_restarts = 2;
+  opt.stagnation_level = 1000.0;
+  opt.stagnation_generations = k;
+  opt.stagnation_tolerance = 1e-2;
+  const VecX x0 = VecX::Constant(n, -1.0);  // infeasible start
+  CmaEs es(n, opt);
+  const CmaEsResult r = es.minimize(penalized_sphere, x0);
+  EXPECT_EQ(r.reason, CmaEsStop::kStagnation);
+  EXPECT_TRUE(CmaEs::is_global_stop(r.reason));
+  EXPECT_EQ(r.restarts, 0);
+  EXPECT_LE(r.best_f, 1000.0);
+  EXPECT_GE(r.best_x(0), 1.0);
+
+  // Oracle: the same seed without the criterion, generation by generation (the criterion does not
+  // change the search), stops first at the generation g whose best so far is good enough and
+  // improved by at most tolerance·|f| since generation g − k.
+  CmaEsOptions plain = opt;
+  plain.stagnation_generations = 0;
+  CmaEs ref(n, plain);
+  FunctionObjective<decltype(penalized_sphere)> obj(penalized_sphere);
+  ref.start(x0);
+  std::vector<double> best;
+  long expected = -1;
+  for (long g = 1; g <= r.generations + 1 && expected < 0; ++g) {
+    ASSERT_EQ(ref.step(obj), CmaEsStop::kRunning);
+    best.push_back(ref.result().best_f);
+    if (g > k && best.back() <= 1000.0 &&
+        best[g - 1 - k] - best.back() <= 1e-2 * std::abs(best.back()))
+      expected = g;
+  }
+  EXPECT_EQ(r.generations, expected);
+  EXPECT_EQ(r.best_f, best.back());
+  // Off by default: the same run goes on, to a run-local stop and its restarts.
+  const CmaEsResult& full = ref.minimize(obj, x0);
+  EXPECT_NE(full.reason, CmaEsStop::kStagnation);
+  EXPECT_GT(full.generations, r.generations);
+
+  // A new start() forgets the history: the warm-started run stops again, after at least k
+  // generations.
+  const CmaEsResult& again = es.minimize(penalized_sphere, r.best_x);
+  EXPECT_EQ(again.reason, CmaEsStop::kStagnation);
+  EXPECT_GT(again.generations, k);
 }
 
 TEST(CmaEs, IpopDoublesLambda) {

@@ -70,6 +70,15 @@ struct CmaEsOptions {
   // (a short warm-started run with a small λ spends most of its time there).
   long min_eigen_gap = 0;
 
+  // Good enough (ours): once the best f is at or below stagnation_level, stop the whole
+  // optimization (no restart) when it improved by at most stagnation_tolerance·|f| over the last
+  // stagnation_generations generations. For a penalized problem whose feasible costs lie below
+  // the smallest penalty offset, the level says "feasible" and the stop "and no longer improving
+  // much". stagnation_generations <= 0 disables it.
+  double stagnation_level = -std::numeric_limits<double>::infinity();
+  long stagnation_generations = 0;
+  double stagnation_tolerance = 1e-2;
+
   // IPOP: on a run-local stop (TolFun, TolX, condition), restart with λ multiplied by
   // restart_lambda_factor, up to max_restarts times. A restart's mean is uniform in the box when
   // bounded, the start mean otherwise.
@@ -87,6 +96,7 @@ enum class CmaEsStop {
   kFTolerance,
   kSigmaTolerance,
   kConditionLimit,
+  kStagnation,
 };
 
 const char* to_string(CmaEsStop reason);
@@ -132,7 +142,8 @@ class CmaEs {
   // IPOP restart: λ *= restart_lambda_factor, fresh mean, σ, C and paths. Returns false when
   // max_restarts is used up. May allocate when λ outgrows the buffers.
   bool restart();
-  // Whether a stop reason ends the whole optimization (budget or target) or only one run.
+  // Whether a stop reason ends the whole optimization (budget, target or stagnation) or only one
+  // run.
   static bool is_global_stop(CmaEsStop reason);
 
   int dimension() const { return n_; }
@@ -193,9 +204,11 @@ class CmaEs {
   VecX y_w_, tmp_, tmp2_;
   MatX jacobi_a_, jacobi_v_, jacobi_tmp_;  // eigendecomposition workspace
   long decompositions_ = 0;
-  // Ring buffers: best f per generation (TolFun), IQR of f per generation (boundary weights).
-  VecX best_hist_, iqr_hist_;
+  // Ring buffers: best f per generation (TolFun), IQR of f per generation (boundary weights),
+  // best f so far per generation over all restarts (stagnation).
+  VecX best_hist_, iqr_hist_, stall_hist_;
   int best_hist_len_ = 0, best_hist_pos_ = 0, iqr_hist_len_ = 0, iqr_hist_pos_ = 0;
+  int stall_len_ = 0, stall_pos_ = 0;
   bool asked_ = false;
 
   std::mt19937_64 rng_;

@@ -126,6 +126,11 @@ struct SolverParams {
   int retry_restarts = 2;     // IPOP restarts of the retry
   long min_eigen_gap = 0;     // generations between eigendecompositions of C (0 = Hansen's rule)
   double f_tolerance = 1e-9;  // TolFun of optim::CmaEsOptions (cost units)
+  // Stop a run once feasible (best cost below the smallest soft-constraint offset) and its best
+  // improved by at most stagnation_tolerance (relative) over this many generations (0 = off).
+  long stagnation_generations = 0;
+  long stagnation_generations_retry = 0;
+  double stagnation_tolerance = 1e-2;
   std::uint64_t seed = 1;
 };
 
@@ -153,7 +158,13 @@ struct CycleWork {
   long warm = 0, cold = 0, forward = 0, forward_cold = 0;  // evaluations
   int cold_runs = 0, forward_runs = 0, forward_cold_runs = 0;
   int slow_cycles = 0;  // half- and zero-speed cycles after an infeasible one
+  // Cycles whose solution is the forward run's (after its retry), and whose warm run ended
+  // infeasible.
+  int forward_taken = 0, forward_retry_taken = 0, warm_infeasible = 0;
   void add(const CycleWork& o) {
+    forward_taken += o.forward_taken;
+    forward_retry_taken += o.forward_retry_taken;
+    warm_infeasible += o.warm_infeasible;
     warm += o.warm;
     cold += o.cold;
     forward += o.forward;
