@@ -114,7 +114,9 @@ solver:
   sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
   max_generations: 120      # ours (warm run)
-  max_generations_retry: 1000  # ours (retry, over its IPOP restarts)
+  # ours (retry, over its IPOP restarts). Retries that end feasible are so by generation 150-350
+  # (stepping stones, gap25: none later in 43 traced); with the stagnation stop below, 1000 → 400.
+  max_generations_retry: 400
   retry_restarts: 4         # ours: IPOP restarts of the retry (the authors' max_restarts 10)
   seed: 1
   # Generations between eigendecompositions of C (optim::CmaEsOptions::min_eigen_gap; 0 =
@@ -128,13 +130,14 @@ solver:
   # Good enough (optim::CmaEsOptions::stagnation_*, ours): a run stops once its best cost is
   # below the smallest soft-constraint offset (feasible) and improved by at most
   # stagnation_tolerance (relative) over the last stagnation_generations (0 = off). The retries
-  # ran their 1000 generations to the cap (feasible after 150-350, then 2-5 → ~1 cost units);
-  # plan-only over the 5 courses × 3 seeds, 15 of 15 goals with and without, CMA-ES evaluations
-  # 26.6 M → 14.9 M (retry 20 / 5 %; 30 / 1 %: 20.4 M; 10 / 10 %: 15.3 M). The warm run with
-  # 20 / 1 % missed a goal (stairs seed 3): it stays off.
+  # ran their 1000 generations to the cap (feasible after 150-350, then 2-5 → ~1 cost units).
+  # Plan-only over the 5 courses × 3 seeds, CMA-ES evaluations 26.6 M → 15.7 M at 30 / 1 % and
+  # the 400 cap, 15 of 15 goals, closed loop (tests/eval) 12 of 12 over seeds 1-3 (before: 10).
+  # 20 / 5 % (14.9 M) and 10 / 10 % (15.3 M) also kept the 15 plan-only goals but lost the
+  # closed-loop pallet at seed 1. The warm run with 20 / 1 % missed a goal (stairs seed 3).
   stagnation_generations: 0
-  stagnation_generations_retry: 20
-  stagnation_tolerance: 5.0e-2
+  stagnation_generations_retry: 30
+  stagnation_tolerance: 1.0e-2
 
 horizon:
   # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds
