@@ -87,18 +87,26 @@ void BM_OneCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_OneCycle)->Unit(benchmark::kMillisecond)->Iterations(60);
 
-// A whole course, plan only, on exact terrain: every cycle to the goal and the stop.
+// A whole course, plan only, on exact terrain: every cycle to the goal and the stop. Where the
+// CMA-ES work goes: evaluations of the warm runs, the cold retries and the forward runs (with
+// their retries), per course.
 void BM_WholeCourse(benchmark::State& state, const char* name) {
   const auto t = terrain::TerrainSpec::load(name);
   std::vector<double> cycle_ms;
   bool reached = false;
+  CycleWork work;
   for (auto _ : state) {
     RecedingPlanner rp(params(), t, standing(t), t.goal());
     rp.plan_all();
     reached = rp.reached_goal();
     for (double s : rp.cycle_seconds()) cycle_ms.push_back(1e3 * s);
+    work = rp.work();
   }
   state.counters["reached"] = reached ? 1 : 0;
+  state.counters["warm_evals"] = static_cast<double>(work.warm);
+  state.counters["retry_evals"] = static_cast<double>(work.cold);
+  state.counters["forward_evals"] = static_cast<double>(work.forward + work.forward_cold);
+  state.counters["retries"] = work.cold_runs + work.forward_cold_runs;
   state.counters["cycle_median_ms"] = median(cycle_ms);
   state.counters["cycle_max_ms"] = *std::max_element(cycle_ms.begin(), cycle_ms.end());
 }
