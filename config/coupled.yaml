@@ -133,8 +133,10 @@ solver:
   # ran their 1000 generations to the cap (feasible after 150-350, then 2-5 → ~1 cost units).
   # Plan-only over the 5 courses × 3 seeds, CMA-ES evaluations 26.6 M → 15.7 M at 30 / 1 % and
   # the 400 cap, 15 of 15 goals, closed loop (tests/eval) 12 of 12 over seeds 1-3 (before: 10).
-  # 20 / 5 % (14.9 M) and 10 / 10 % (15.3 M) also kept the 15 plan-only goals but lost the
-  # closed-loop pallet at seed 1. The warm run with 20 / 1 % missed a goal (stairs seed 3).
+  # At 30 / 1 % nearly every retry still ends on the 400 cap (the stop fires in a few forward
+  # retries): the cap does most of it. 20 / 5 % (14.9 M with the 1000 cap) and 10 / 10 %
+  # (15.3 M) also kept the 15 plan-only goals but lost the closed-loop pallet at seed 1 (a hind
+  # shin on the pallet edge). The warm run with 20 / 1 % missed a goal (stairs seed 3).
   stagnation_generations: 0
   stagnation_generations_retry: 30
   stagnation_tolerance: 1.0e-2
