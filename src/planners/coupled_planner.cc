@@ -28,6 +28,13 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   o.max_restarts = cold ? p.solver.retry_restarts : 0;
   o.preallocate_restarts = true;
   o.min_eigen_gap = p.solver.min_eigen_gap;
+  // Feasible below the smallest offset: any violated soft constraint adds more than its offset.
+  const CostParams& c = p.cost;
+  o.stagnation_level = std::min({c.cop.offset, c.model.offset, c.terrain_boundary.offset,
+                                 c.reach.offset});
+  o.stagnation_generations =
+      cold ? p.solver.stagnation_generations_retry : p.solver.stagnation_generations;
+  o.stagnation_tolerance = p.solver.stagnation_tolerance;
   return o;
 }
 
@@ -222,6 +229,9 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
   p.solver.min_eigen_gap = cfg.get<long>(s + "min_eigen_gap");
   p.solver.f_tolerance = cfg.get_positive(s + "f_tolerance");
+  p.solver.stagnation_generations = cfg.get<long>(s + "stagnation_generations");
+  p.solver.stagnation_generations_retry = cfg.get<long>(s + "stagnation_generations_retry");
+  p.solver.stagnation_tolerance = cfg.get_positive(s + "stagnation_tolerance");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");
@@ -542,6 +552,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   }
   const VecX& mean = candidates[best_c];
   const optim::CmaEsResult& warm = warm_.minimize(problem_, mean);
+  out.work.warm += warm.evaluations;
   out.x = warm.best_x;
   out.cost = problem_.breakdown(out.x);
   {
@@ -553,9 +564,12 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     }
   }
   if (!out.cost.feasible()) {
+    ++out.work.warm_infeasible;
     // Cold retry: large σ and IPOP restarts, from the same mean; keep the better.
     out.retried = true;
     const optim::CmaEsResult& cold = cold_.minimize(problem_, out.x);
+    out.work.cold += cold.evaluations;
+    ++out.work.cold_runs;
     const CostBreakdown b = problem_.breakdown(cold.best_x);
     if ((b.feasible() && !out.cost.feasible()) || b.total < out.cost.total) {
       out.x = cold.best_x;
@@ -575,15 +589,24 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
         if (ph.swing >= 0 && ph.duration > 1e-9) a += ph.feet_end[ph.swing].dot(dir);
       return a;
     };
-    VecX fx = warm_.minimize(problem_, candidates[3]).best_x;
+    const optim::CmaEsResult& fw = warm_.minimize(problem_, candidates[3]);
+    out.work.forward += fw.evaluations;
+    ++out.work.forward_runs;
+    VecX fx = fw.best_x;
     CostBreakdown fb = problem_.breakdown(fx);
-    if (!fb.feasible()) {
-      fx = cold_.minimize(problem_, fx).best_x;
+    const bool forward_retried = !fb.feasible();
+    if (forward_retried) {
+      const optim::CmaEsResult& fc = cold_.minimize(problem_, fx);
+      out.work.forward_cold += fc.evaluations;
+      ++out.work.forward_cold_runs;
+      fx = fc.best_x;
       fb = problem_.breakdown(fx);
     }
     if (fb.feasible() && (!out.cost.feasible() || advance(fx) > advance(out.x) + kForwardMargin)) {
       out.x = fx;
       out.cost = fb;
+      ++out.work.forward_taken;
+      out.work.forward_retry_taken += forward_retried ? 1 : 0;
     }
   }
   out.feasible = out.cost.feasible();
@@ -696,12 +719,15 @@ bool RecedingPlanner::step() {
     CycleResult slow = planner_.optimize(state_, scale * command, x_);
     slow.seconds += last_cycle_.seconds;
     slow.evaluations += last_cycle_.evaluations;
+    slow.work.add(last_cycle_.work);
+    ++slow.work.slow_cycles;
     slow.retried = true;
     last_cycle_ = std::move(slow);
   }
   const CycleResult& res = last_cycle_;
   cycle_seconds_.push_back(res.seconds);
   cycle_evals_.push_back(res.evaluations);
+  work_.add(res.work);
   retries_ += res.retried ? 1 : 0;
   if (!res.feasible) {
     // Never execute an infeasible plan: hold (four feet down, CoM to rest inside the polygon),

@@ -136,6 +136,11 @@ struct SolverParams {
   int retry_restarts = 2;     // IPOP restarts of the retry
   long min_eigen_gap = 0;     // generations between eigendecompositions of C (0 = Hansen's rule)
   double f_tolerance = 1e-9;  // TolFun of optim::CmaEsOptions (cost units)
+  // Stop a run once feasible (best cost below the smallest soft-constraint offset) and its best
+  // improved by at most stagnation_tolerance (relative) over this many generations (0 = off).
+  long stagnation_generations = 0;
+  long stagnation_generations_retry = 0;
+  double stagnation_tolerance = 1e-2;
   std::uint64_t seed = 1;
 };
 
@@ -158,6 +163,29 @@ struct CoupledParams {
   static CoupledParams from_config(const Config& cfg, robot::RobotModel& model);
 };
 
+// Where a cycle's CMA-ES work went (reports, bench/): evaluations and runs of each kind.
+struct CycleWork {
+  long warm = 0, cold = 0, forward = 0, forward_cold = 0;  // evaluations
+  int cold_runs = 0, forward_runs = 0, forward_cold_runs = 0;
+  int slow_cycles = 0;  // half- and zero-speed cycles after an infeasible one
+  // Cycles whose solution is the forward run's (after its retry), and whose warm run ended
+  // infeasible.
+  int forward_taken = 0, forward_retry_taken = 0, warm_infeasible = 0;
+  void add(const CycleWork& o) {
+    forward_taken += o.forward_taken;
+    forward_retry_taken += o.forward_retry_taken;
+    warm_infeasible += o.warm_infeasible;
+    warm += o.warm;
+    cold += o.cold;
+    forward += o.forward;
+    forward_cold += o.forward_cold;
+    cold_runs += o.cold_runs;
+    forward_runs += o.forward_runs;
+    forward_cold_runs += o.forward_cold_runs;
+    slow_cycles += o.slow_cycles;
+  }
+};
+
 struct CycleResult {
   VecX x;
   CostBreakdown cost;
@@ -165,6 +193,7 @@ struct CycleResult {
   bool retried = false;
   long evaluations = 0;
   double seconds = 0.0;
+  CycleWork work;
 };
 
 // One cycle: CMA-ES on the PreviewProblem, warm (small σ from the previous solution) and, if the
@@ -229,6 +258,8 @@ class RecedingPlanner {
   int holds() const { return holds_total_; }
   int infeasible_cycles() const { return infeasible_; }
   int retries() const { return retries_; }
+  // The CMA-ES work of all cycles so far.
+  const CycleWork& work() const { return work_; }
 
  private:
   void commit(const preview::PhaseRollout& ph);
@@ -246,6 +277,7 @@ class RecedingPlanner {
   bool done_ = false, failed_ = false;
   int holds_ = 0, holds_total_ = 0, infeasible_ = 0, retries_ = 0;
   CycleResult last_cycle_;
+  CycleWork work_;
   std::vector<double> cycle_seconds_;
   std::vector<long> cycle_evals_;
   std::vector<Touchdown> touchdowns_;
