@@ -398,6 +398,7 @@ void TerrainSpec::build_index() {
   index_nx_ = index_ny_ = 0;
   index_start_.clear();
   index_items_.clear();
+  index_uniform_.clear();
   double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
   auto extend = [&](const std::vector<Cache>& cs) {
     for (const Cache& k : cs) {
@@ -439,6 +440,38 @@ void TerrainSpec::build_index() {
     index_items_.insert(index_items_.end(), c.begin(), c.end());
     index_start_.push_back(static_cast<int>(index_items_.size()));
   }
+  // Uniform cells: a box covers the cell (its four corners inside the top face, which is convex)
+  // and its top is higher than every other element's highest point in the cell (boxes: their
+  // top; ramps and height fields are never outranked this way, so their cells stay general).
+  index_uniform_.assign(n, -1);
+  for (int iy = 0; iy < index_ny_; ++iy)
+    for (int ix = 0; ix < index_nx_; ++ix) {
+      const size_t cell = static_cast<size_t>(iy) * index_nx_ + ix;
+      const std::vector<IndexItem>& items = cells[cell];
+      const double cx0 = x0 + ix * index_cell_, cy0 = y0 + iy * index_cell_;
+      for (const IndexItem& it : items) {
+        if (it.kind != 0) continue;
+        const BoxElement& b = boxes_[it.index];
+        const Cache& k = box_cache_[it.index];
+        bool covers = true;
+        for (const Vec2& corner :
+             {Vec2(cx0, cy0), Vec2(cx0 + index_cell_, cy0), Vec2(cx0, cy0 + index_cell_),
+              Vec2(cx0 + index_cell_, cy0 + index_cell_)}) {
+          const double dx = corner.x() - b.center.x(), dy = corner.y() - b.center.y();
+          const double lx = k.c * dx + k.s * dy, ly = -k.s * dx + k.c * dy;
+          covers = covers && std::abs(lx) <= b.size.x() / 2 && std::abs(ly) <= b.size.y() / 2;
+        }
+        if (!covers) continue;
+        const double z = b.center.z() + b.size.z() / 2;
+        bool highest = true;
+        for (const IndexItem& other : items) {
+          if (other.kind == 0 && other.index == it.index) continue;
+          highest = highest && other.kind == 0 &&
+                    boxes_[other.index].center.z() + boxes_[other.index].size.z() / 2 < z;
+        }
+        if (highest) index_uniform_[cell] = it.index;
+      }
+    }
 }
 
 FootArray<Vec2> TerrainSpec::start_footprint() const {
@@ -548,6 +581,8 @@ TerrainSpec::Hit TerrainSpec::top_at(double x, double y) const {
   const double fy = (y - index_origin_.y()) * index_inv_cell_;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < index_nx_ && fy < index_ny_)) return best;
   const size_t cell = static_cast<size_t>(static_cast<int>(fy)) * index_nx_ + static_cast<int>(fx);
+  if (const int u = index_uniform_[cell]; u >= 0)
+    return {0, u, boxes_[u].center.z() + boxes_[u].size.z() / 2};
   for (int k = index_start_[cell]; k < index_start_[cell + 1]; ++k) {
     const IndexItem& it = index_items_[k];
     switch (it.kind) {

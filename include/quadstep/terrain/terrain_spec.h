@@ -184,6 +184,9 @@ class TerrainSpec : public TerrainModel {
   int index_nx_ = 0, index_ny_ = 0;
   std::vector<int> index_start_;
   std::vector<IndexItem> index_items_;
+  // Per cell, the box whose top face covers the whole cell and lies above every other element
+  // listed there (top_at's answer anywhere in the cell), or -1: most of a course's cells.
+  std::vector<int> index_uniform_;
   Bounds bounds_;
 
   HeightDeviationParams cost_params_;
