@@ -136,6 +136,10 @@ solver:
   # more than a generation's 24 cost evaluations (~1 µs each); 8 takes the flat-ground cycle
   # median from 19 to 7 ms with the same feasibility (tests/planners/coupled_planner_test.cc).
   min_eigen_gap: 8
+  # Threads evaluating a generation's λ candidates, 1 or 2 (ours: the machine's two cores; a
+  # worker thread takes half of each generation, the costs are the same as serially, so plans
+  # do not depend on it: tests/planners/coupled_planner_test.cc).
+  threads: 2
   # TolFun (optim::CmaEsOptions::f_tolerance): a run stops when the best cost over the last
   # 10 + 30n/λ generations and the current generation's costs both span less than this. Ours.
   f_tolerance: 1.0e-9

@@ -497,7 +497,7 @@ CmaEsStop CmaEs::check_termination() {
 
 CmaEsStop CmaEs::step(Objective& objective) {
   ask();
-  for (int k = 0; k < lambda_; ++k) fit_(k) = objective.evaluate(x_.col(k));
+  objective.evaluate_batch(x_.leftCols(lambda_), fit_.head(lambda_));
   tell(fit_.head(lambda_));
   return stop_;
 }

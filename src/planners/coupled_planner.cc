@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 #include "quadstep/core/math.h"
 #include "quadstep/robot/robot_model.h"
@@ -30,8 +34,8 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   o.min_eigen_gap = p.solver.min_eigen_gap;
   // Feasible below the smallest offset: any violated soft constraint adds more than its offset.
   const CostParams& c = p.cost;
-  o.stagnation_level = std::min({c.cop.offset, c.model.offset, c.terrain_boundary.offset,
-                                 c.reach.offset});
+  o.stagnation_level =
+      std::min({c.cop.offset, c.model.offset, c.terrain_boundary.offset, c.reach.offset});
   o.stagnation_generations =
       cold ? p.solver.stagnation_generations_retry : p.solver.stagnation_generations;
   o.stagnation_tolerance = p.solver.stagnation_tolerance;
@@ -228,6 +232,9 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.retry_restarts = cfg.get<int>(s + "retry_restarts");
   p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
   p.solver.min_eigen_gap = cfg.get<long>(s + "min_eigen_gap");
+  p.solver.threads = cfg.get<int>(s + "threads");
+  if (p.solver.threads < 1 || p.solver.threads > 2)
+    throw_input_error(cfg.file_of(s + "threads"), 0, s + "threads", "must be 1 or 2");
   p.solver.f_tolerance = cfg.get_positive(s + "f_tolerance");
   p.solver.stagnation_generations = cfg.get<long>(s + "stagnation_generations");
   p.solver.stagnation_generations_retry = cfg.get<long>(s + "stagnation_generations_retry");
@@ -271,6 +278,86 @@ PreviewProblem::PreviewProblem(const PreviewParams& preview, const CostParams& c
 }
 
 double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<false>(x, nullptr); }
+
+// The worker of evaluate_batch: its own problem and one job at a time (the columns [begin, end)
+// of a generation). A generation takes ~0.1 ms, shorter than waking a sleeping thread, so both
+// sides spin on the job counter for a while before they sleep on the condition variable.
+struct PreviewProblem::Worker {
+  explicit Worker(const PreviewProblem& parent)
+      : problem(parent.p_, parent.c_, parent.terrain_), thread([this] { run(); }) {}
+  ~Worker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      quit.store(true);
+    }
+    wake.notify_one();
+    thread.join();
+  }
+  // Spins of the worker waiting for the next generation before it sleeps (~1 ms).
+  static constexpr int kSpins = 20000;
+  void run() {
+    long seen = 0;
+    for (;;) {
+      for (int i = 0; i < kSpins && posted.load(std::memory_order_acquire) == seen && !quit.load();
+           ++i)
+        std::this_thread::yield();
+      if (posted.load(std::memory_order_acquire) == seen) {
+        std::unique_lock<std::mutex> lock(mutex);
+        wake.wait(lock, [&] { return quit.load() || posted.load() != seen; });
+      }
+      if (quit.load()) return;
+      seen = posted.load(std::memory_order_acquire);
+      const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(data, rows, end,
+                                                              Eigen::OuterStride<>(stride));
+      for (Eigen::Index k = begin; k < end; ++k) out[k] = problem.evaluate(X.col(k));
+      finished.store(seen, std::memory_order_release);
+    }
+  }
+  PreviewProblem problem;
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::atomic<bool> quit{false};
+  std::atomic<long> posted{0}, finished{0};  // job counter: posted by the caller, finished here
+  const double* data = nullptr;
+  Eigen::Index rows = 0, stride = 0, begin = 0, end = 0;
+  double* out = nullptr;
+  std::thread thread;  // last: starts after the members above exist
+};
+
+PreviewProblem::~PreviewProblem() = default;
+
+void PreviewProblem::set_threads(int threads) {
+  if (threads >= 2 && !worker_) worker_ = std::make_unique<Worker>(*this);
+  if (threads < 2) worker_.reset();
+}
+
+void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) {
+  const Eigen::Index n = X.cols();
+  if (!worker_ || n < 2) {
+    for (Eigen::Index k = 0; k < n; ++k) f(k) = evaluate(X.col(k));
+    return;
+  }
+  // The worker takes the second half; this thread the first.
+  const Eigen::Index split = n / 2;
+  Worker& w = *worker_;
+  w.problem.set_start(start_);
+  w.problem.set_command(command_);
+  w.data = X.data();
+  w.rows = X.rows();
+  w.stride = X.outerStride();
+  w.begin = split;
+  w.end = n;
+  w.out = f.data();
+  const long job = w.posted.load() + 1;
+  {
+    std::lock_guard<std::mutex> lock(w.mutex);  // pairs with the worker's wait
+    w.posted.store(job, std::memory_order_release);
+  }
+  w.wake.notify_one();
+  for (Eigen::Index k = 0; k < split; ++k) f(k) = evaluate(X.col(k));
+  while (w.finished.load(std::memory_order_acquire) != job) std::this_thread::yield();
+  evaluations_ += n - split;
+}
 
 CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {
   CostBreakdown b;
@@ -511,7 +598,9 @@ CoupledPlanner::CoupledPlanner(const CoupledParams& params, const terrain::Terra
       terrain_(terrain),
       problem_(params.preview, params.cost, terrain),
       warm_(preview::kNumVariables, solver_options(params, false)),
-      cold_(preview::kNumVariables, solver_options(params, true)) {}
+      cold_(preview::kNumVariables, solver_options(params, true)) {
+  problem_.set_threads(params.solver.threads);
+}
 
 void CoupledPlanner::reseed(std::uint64_t k) {
   warm_ = optim::CmaEs(preview::kNumVariables, solver_options(params_, false, k));

@@ -154,6 +154,36 @@ TEST(CoupledPlanner, CostEvaluationAllocatesNothing) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+// A generation evaluated by two threads (PreviewProblem::evaluate_batch with its worker) gives
+// exactly the serial costs, on the stepping stones from random decision vectors inside the
+// bounds, and allocates nothing per generation.
+TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
+  const terrain::TerrainSpec stones = terrain::TerrainSpec::load("stepping_stones");
+  PreviewProblem serial(params().preview, params().cost, stones);
+  PreviewProblem parallel(params().preview, params().cost, stones);
+  parallel.set_threads(2);
+  for (PreviewProblem* p : {&serial, &parallel}) {
+    p->set_start(standing(stones));
+    p->set_command(Vec2(0.1, 0.0));
+  }
+  VecX lo, hi;
+  params().preview.bounds(lo, hi);
+  srand(11);
+  MatX X(lo.size(), 64);
+  for (int k = 0; k < X.cols(); ++k)
+    X.col(k) = lo + (hi - lo).cwiseProduct(0.5 * (VecX::Random(lo.size()).array() + 1.0).matrix());
+  VecX f_serial(X.cols()), f_parallel(X.cols());
+  for (int k = 0; k < X.cols(); ++k) f_serial(k) = serial.evaluate(X.col(k));
+  parallel.evaluate_batch(X, f_parallel);
+  for (int k = 0; k < X.cols(); ++k) EXPECT_EQ(f_parallel(k), f_serial(k)) << k;
+  EXPECT_EQ(parallel.evaluations(), X.cols());
+  const auto before = mallinfo2();
+  for (int i = 0; i < 200; ++i) parallel.evaluate_batch(X, f_parallel);
+  const auto after = mallinfo2();
+  EXPECT_EQ(before.uordblks, after.uordblks);
+  EXPECT_EQ(f_parallel, f_serial);
+}
+
 // Flat ground, plan only: the planned steady-state speed against the command.
 // NOT MET (disabled, the bar is unchanged): 0.1103 m/s, 0.3 mm/s over the +10 % bound (it was
 // 0.109 before the stairs work). The executed walk holds the command: 0.097 m/s in

@@ -36,6 +36,11 @@ class Objective {
  public:
   virtual ~Objective() = default;
   virtual double evaluate(const Eigen::Ref<const VecX>& x) = 0;
+  // f(k) = evaluate(X.col(k)) for every column: one CMA-ES generation. An objective may
+  // override it to evaluate the columns in parallel (the results must not depend on that).
+  virtual void evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) {
+    for (Eigen::Index k = 0; k < X.cols(); ++k) f(k) = evaluate(X.col(k));
+  }
 };
 
 struct CmaEsOptions {

@@ -99,7 +99,17 @@ class PreviewProblem final : public optim::Objective {
   const PreviewStart& start() const { return start_; }
   const Vec2& command() const { return command_; }
 
+  ~PreviewProblem() override;
+  PreviewProblem(const PreviewProblem&) = delete;
+  PreviewProblem& operator=(const PreviewProblem&) = delete;
+
   double evaluate(const Eigen::Ref<const VecX>& x) override;
+  // One generation. With set_threads(2) a persistent worker thread evaluates the second half of
+  // the columns on its own copy of the problem (same start and command); every evaluation is a
+  // pure function of x, so the costs are the same as serially. No allocation per call.
+  void evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) override;
+  // 1 (serial) or 2 threads for evaluate_batch; starts or stops the worker.
+  void set_threads(int threads);
   CostBreakdown breakdown(const Eigen::Ref<const VecX>& x);
   long evaluations() const { return evaluations_; }
   const preview::Rollout& last_rollout() const { return work_; }
@@ -119,6 +129,8 @@ class PreviewProblem final : public optim::Objective {
   Vec2 command_ = Vec2::Zero();
   preview::Rollout work_{};
   long evaluations_ = 0;
+  struct Worker;
+  std::unique_ptr<Worker> worker_;
 };
 
 // A statically sensible crawl as a CMA-ES start point: durations of `base`, footholds advanced by
@@ -135,6 +147,7 @@ struct SolverParams {
   long max_generations_retry = 400;
   int retry_restarts = 2;     // IPOP restarts of the retry
   long min_eigen_gap = 0;     // generations between eigendecompositions of C (0 = Hansen's rule)
+  int threads = 1;            // threads evaluating a generation (1 or 2)
   double f_tolerance = 1e-9;  // TolFun of optim::CmaEsOptions (cost units)
   // Stop a run once feasible (best cost below the smallest soft-constraint offset) and its best
   // improved by at most stagnation_tolerance (relative) over this many generations (0 = off).
