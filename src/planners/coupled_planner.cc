@@ -489,28 +489,21 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       if (below > 0.0) reach_v2 += below * below;
       if (above > 0.0) reach_v2 += above * above;
     };
-    // The swing leg along its path (plan::SwingTrajectory with the configured step height: xy
-    // and z quintics, apex at mid-swing) at fractions of the swing, with the trunk between its
-    // phase-start and phase-end poses (CoM xy linear in time, height quintic, attitude cubic).
+    // The swing leg along its path (the plan::SwingTrajectory append_phase builds, with the
+    // configured step height) at fractions of the swing, with the trunk between its phase-start
+    // and phase-end poses (CoM xy linear in time, height quintic, attitude cubic).
     if (ph.swing >= 0 && t_move > 1e-9) {
-      const Vec3& to = feet3[ph.swing];
-      const double dxy = (to - liftoff).head<2>().norm(), dz = to.z() - liftoff.z();
-      const double apex = std::max(liftoff.z(), to.z()) +
-                          p_.step_height * dxy / std::max(std::hypot(dxy, dz), 1e-9);
+      const plan::SwingTrajectory path(liftoff, feet3[ph.swing], t_move, p_.step_height);
       for (double tau : kSwingChecks) {
-        const double sxy = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-        const double h2 = tau < 0.5 ? 2.0 * tau : 2.0 * tau - 1.0;
-        const double sz = h2 * h2 * h2 * (10.0 - 15.0 * h2 + 6.0 * h2 * h2);
-        Vec3 foot;
-        foot.head<2>() = liftoff.head<2>() + sxy * (to - liftoff).head<2>();
-        foot.z() =
-            tau < 0.5 ? liftoff.z() + sz * (apex - liftoff.z()) : apex + sz * (to.z() - apex);
+        const Vec3 foot = path.pos(tau * t_move);
+        const double sz =
+            tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);  // height quintic
         const double a = tau * t_move / ph.duration;  // the CoM's share of the phase
         const Vec2 com_xy = ph.start.com_pos.head<2>() + a * (c - ph.start.com_pos.head<2>());
         const double att = tau * tau * (3.0 - 2.0 * tau);
         const Vec3 rpy_t = rpy + att * (trunk.rpy - rpy);
         const Mat3 Rt = rpy_to_matrix(rpy_t);
-        const Vec3 com_t(com_xy.x(), com_xy.y(), com_z + sxy * (trunk.com_z - com_z));
+        const Vec3 com_t(com_xy.x(), com_xy.y(), com_z + sz * (trunk.com_z - com_z));
         const Vec3 hip = com_t + Rt * p_.hip_from_com[ph.swing];
         hfe_check(ph.swing, Rt, hip, p_.knee(ph.swing, hip, foot, heading), true);
       }

@@ -457,9 +457,8 @@ void TerrainSpec::build_index() {
         for (const Vec2& corner :
              {Vec2(cx0, cy0), Vec2(cx0 + index_cell_, cy0), Vec2(cx0, cy0 + index_cell_),
               Vec2(cx0 + index_cell_, cy0 + index_cell_)}) {
-          const double dx = corner.x() - b.center.x(), dy = corner.y() - b.center.y();
-          const double lx = k.c * dx + k.s * dy, ly = -k.s * dx + k.c * dy;
-          covers = covers && std::abs(lx) <= b.size.x() / 2 && std::abs(ly) <= b.size.y() / 2;
+          const Vec2 l = k.local(corner.x() - b.center.x(), corner.y() - b.center.y());
+          covers = covers && std::abs(l.x()) <= b.size.x() / 2 && std::abs(l.y()) <= b.size.y() / 2;
         }
         if (!covers) continue;
         const double z = b.center.z() + b.size.z() / 2;
@@ -520,11 +519,11 @@ void TerrainSpec::build_cost_grid() {
 // Boxes: the top face, in the box frame rotated by yaw.
 inline void TerrainSpec::top_of_box(int i, double x, double y, Hit& best) const {
   const Cache& k = box_cache_[i];
-  if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) return;
+  if (k.outside(x, y)) return;
   const BoxElement& b = boxes_[i];
-  const double dx = x - b.center.x(), dy = y - b.center.y();
-  const double lx = k.c * dx + k.s * dy, ly = -k.s * dx + k.c * dy;
-  if (std::abs(lx) > b.size.x() / 2 + kEdgeEps || std::abs(ly) > b.size.y() / 2 + kEdgeEps) return;
+  const Vec2 l = k.local(x - b.center.x(), y - b.center.y());
+  if (std::abs(l.x()) > b.size.x() / 2 + kEdgeEps || std::abs(l.y()) > b.size.y() / 2 + kEdgeEps)
+    return;
   const double z = b.center.z() + b.size.z() / 2;
   if (z > best.z) best = {0, static_cast<int>(i), z};
 }
@@ -535,10 +534,10 @@ inline void TerrainSpec::top_of_box(int i, double x, double y, Hit& best) const 
 // the ground truth too (kind 3), so height() matches what the simulator's rays hit.
 inline void TerrainSpec::top_of_ramp(int i, double x, double y, Hit& best) const {
   const Cache& k = ramp_cache_[i];
-  if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) return;
+  if (k.outside(x, y)) return;
   const RampElement& m = ramps_[i];
-  const double dx = x - m.from.x(), dy = y - m.from.y();
-  const double u = k.c * dx + k.s * dy, v = -k.s * dx + k.c * dy;
+  const Vec2 l = k.local(x - m.from.x(), y - m.from.y());
+  const double u = l.x(), v = l.y();
   if (std::abs(v) > m.width / 2 + kEdgeEps) return;
   if (u >= -kEdgeEps && u <= m.length + kEdgeEps) {
     const double z = m.from.z() + std::clamp(u, 0.0, m.length) * std::tan(m.angle);
@@ -556,8 +555,7 @@ inline void TerrainSpec::top_of_ramp(int i, double x, double y, Hit& best) const
 
 // Height fields: bilinear between samples.
 inline void TerrainSpec::top_of_hfield(int i, double x, double y, Hit& best) const {
-  const Cache& k = hfield_cache_[i];
-  if (x < k.min_x || x > k.max_x || y < k.min_y || y > k.max_y) return;
+  if (hfield_cache_[i].outside(x, y)) return;
   const HeightFieldElement& h = heightfields_[i];
   const double fc =
       std::clamp((x - (h.center.x() - h.size.x() / 2)) / h.size.x(), 0.0, 1.0) * (h.cols - 1);

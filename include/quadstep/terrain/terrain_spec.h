@@ -160,6 +160,11 @@ class TerrainSpec : public TerrainModel {
   struct Cache {
     double min_x, max_x, min_y, max_y;
     double c, s;
+    bool outside(double x, double y) const {
+      return x < min_x || x > max_x || y < min_y || y > max_y;
+    }
+    // (dx, dy) from the element's origin in its frame (rotated by −yaw).
+    Vec2 local(double dx, double dy) const { return {c * dx + s * dy, -s * dx + c * dy}; }
   };
 
   std::string name_, description_, source_, file_;
