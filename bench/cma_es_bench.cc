@@ -44,7 +44,7 @@ void BM_CmaEsGeneration(benchmark::State& state) {
       static_cast<double>(state.iterations()) * es.lambda(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_CmaEsGeneration)
-    ->ArgsProduct({{-1, 450, 1850}, {0, 1}})
+    ->ArgsProduct({{-1, 64, 450, 1850}, {0, 1}})
     ->ArgNames({"lambda", "bounded"})
     ->Unit(benchmark::kMicrosecond);
 

@@ -255,12 +255,12 @@ void CmaEs::start(const Eigen::Ref<const VecX>& x0) {
 
 Eigen::Ref<const MatX> CmaEs::ask() {
   // x_k = m + σ·B·D·z_k, z_k ~ N(0, I) (tutorial, eq. 38–40); the objective sees proj(x_k).
+  // The λ columns of B·D·Z as one matrix product (the blocking workspace is on the stack).
+  for (int k = 0; k < lambda_; ++k)
+    for (int i = 0; i < n_; ++i) z_(i, k) = normal_(rng_);
+  s_.leftCols(lambda_).noalias() = d_.asDiagonal() * z_.leftCols(lambda_);
+  y_.leftCols(lambda_).noalias() = b_ * s_.leftCols(lambda_);
   for (int k = 0; k < lambda_; ++k) {
-    for (int i = 0; i < n_; ++i) {
-      z_(i, k) = normal_(rng_);
-      tmp_(i) = d_(i) * z_(i, k);
-    }
-    y_.col(k).noalias() = b_ * tmp_;
     for (int i = 0; i < n_; ++i) {
       s_(i, k) = m_(i) + sigma_ * y_(i, k);
       x_(i, k) = offset_(i) + scale_(i) * std::clamp(s_(i, k), lo_(i), hi_(i));

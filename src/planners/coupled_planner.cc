@@ -473,7 +473,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     // with the knee from the predicted trunk pose.
     const Vec2 c = ph.end.com_pos.head<2>();
     const double t_move = ph.swing >= 0 ? ph.duration - p_.load_transfer : ph.duration;
-    const preview::PreviewParams::TrunkEnd trunk = p_.trunk_end(feet3, c, rpy, t_move);
+    const preview::PreviewParams::TrunkEnd trunk = p_.trunk_end(feet3, c, rpy, t_move, heading);
     const Mat3& R = trunk.R;
     const Vec3 com3(c.x(), c.y(), trunk.com_z);
     // HFE inside its range (ours): the thigh (hip → knee) in the trunk frame between the range's
@@ -502,7 +502,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
         const Vec2 com_xy = ph.start.com_pos.head<2>() + a * (c - ph.start.com_pos.head<2>());
         const double att = tau * tau * (3.0 - 2.0 * tau);
         const Vec3 rpy_t = rpy + att * (trunk.rpy - rpy);
-        const Mat3 Rt = rpy_to_matrix(rpy_t);
+        const Mat3 Rt = rpy_to_matrix(rpy_t.x(), rpy_t.y(), cy, sy);
         const Vec3 com_t(com_xy.x(), com_xy.y(), com_z + sz * (trunk.com_z - com_z));
         const Vec3 hip = com_t + Rt * p_.hip_from_com[ph.swing];
         hfe_check(ph.swing, Rt, hip, p_.knee(ph.swing, hip, foot, heading), true);

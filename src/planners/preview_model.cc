@@ -123,36 +123,24 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   return p;
 }
 
-Vec3 PreviewParams::knee(int leg, const Vec3& hip, const Vec3& foot, const Vec2& heading) const {
-  // The knee is where the two segments meet, in the plane through hip → foot perpendicular to
-  // the horizontal axis across the heading (the HFE axis of a level trunk): a along hip → foot,
-  // b across it, ahead of the line for a hind leg and behind it for a front one.
-  const Vec3 d3 = foot - hip;
-  const double d = std::max(d3.norm(), 1e-6);
-  const Vec3 u = d3 / d;
-  const double L1 = thigh_length, L2 = shin_length;
-  const double dd = std::min(d, L1 + L2);
-  const double a = (L1 * L1 - L2 * L2 + dd * dd) / (2.0 * dd);
-  const double b = std::sqrt(std::max(L1 * L1 - a * a, 0.0));
-  const Vec3 left(-heading.y(), heading.x(), 0.0);
-  Vec3 n = left.cross(u);  // backward for a foot below the hip
-  const double nn = n.norm();
-  n = nn > 1e-9 ? Vec3(n / nn) : Vec3(-heading.x(), -heading.y(), 0.0);
-  const double side = leg >= idx(Foot::LH) ? 1.0 : -1.0;
-  return hip + a * u - side * b * n;
+PreviewParams::TrunkEnd PreviewParams::trunk_end(const FootArray<Vec3>& feet_end,
+                                                 const Vec2& com_xy, const Vec3& rpy_start,
+                                                 double t_move) const {
+  return trunk_end(feet_end, com_xy, rpy_start, t_move,
+                   Vec2(std::cos(rpy_start.z()), std::sin(rpy_start.z())));
 }
 
 PreviewParams::TrunkEnd PreviewParams::trunk_end(const FootArray<Vec3>& feet_end,
                                                  const Vec2& com_xy, const Vec3& rpy_start,
-                                                 double t_move) const {
+                                                 double t_move, const Vec2& heading) const {
   const Vec3 plane = fit_plane(feet_end);
-  const Vec2 rp_target = plane_roll_pitch(plane, rpy_start.z());
+  const Vec2 rp_target = plane_roll_pitch(plane, heading);
   TrunkEnd out{rpy_start, Mat3::Identity(), 0.0};
   for (int a = 0; a < 2; ++a) {
     const double limit = max_angular_acceleration[a] * t_move * t_move / 6.0;
     out.rpy[a] = rpy_start[a] + std::clamp(rp_target[a] - rpy_start[a], -limit, limit);
   }
-  out.R = rpy_to_matrix(out.rpy);
+  out.R = rpy_to_matrix(out.rpy.x(), out.rpy.y(), heading.x(), heading.y());
   out.com_z = std::min(
       plane.x() * com_xy.x() + plane.y() * com_xy.y() + plane.z() - foot_radius + body_height,
       max_com_height(com_xy, out.R, feet_end));
@@ -320,10 +308,14 @@ Vec3 fit_plane(const FootArray<Vec3>& points) {
 }
 
 Vec2 plane_roll_pitch(const Vec3& plane, double yaw) {
+  return plane_roll_pitch(plane, Vec2(std::cos(yaw), std::sin(yaw)));
+}
+
+Vec2 plane_roll_pitch(const Vec3& plane, const Vec2& heading) {
   // A slope rising ahead pitches the nose up (pitch < 0 for R = Rz·Ry·Rx); rising to the left
   // rolls left-up (roll > 0).
   const Vec2 g = plane.head<2>();
-  const Vec2 fwd(std::cos(yaw), std::sin(yaw)), left(-std::sin(yaw), std::cos(yaw));
+  const Vec2 fwd = heading, left(-heading.y(), heading.x());
   const double pitch = -std::atan(g.dot(fwd));
   const double roll = std::atan(g.dot(left) * std::cos(pitch));
   return {roll, pitch};

@@ -25,6 +25,18 @@ inline Mat3 rpy_to_matrix(const Vec3& rpy) {
           Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
       .toRotationMatrix();
 }
+// The same rotation in closed form, with the yaw given by its cosine and sine (a caller that
+// holds the yaw fixed, as the coupled planner's cost over a cycle, computes them once).
+inline Mat3 rpy_to_matrix(double roll, double pitch, double cos_yaw, double sin_yaw) {
+  const double sr = std::sin(roll), cr = std::cos(roll);
+  const double sp = std::sin(pitch), cp = std::cos(pitch);
+  const double cy = cos_yaw, sy = sin_yaw;
+  Mat3 R;
+  R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return R;
+}
 inline Vec3 matrix_to_rpy(const Mat3& R) {
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R(2, 1), R(2, 2));

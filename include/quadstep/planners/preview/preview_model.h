@@ -7,7 +7,9 @@
 // margin allows (4)-(7), and quintic swing trajectories with clearance over the terrain.
 //
 // Everything used by the cost (rollout) is fixed-size and allocates nothing.
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "quadstep/core/config.h"
 #include "quadstep/core/types.h"
@@ -90,11 +92,30 @@ struct PreviewParams {
   // sagittal plane is (−sin q, −cos q) (x forward, z up).
   FootArray<Vec2> hfe_range{Vec2(-1.0, 1.0), Vec2(-1.0, 1.0), Vec2(-1.0, 1.0), Vec2(-1.0, 1.0)};
   // The knee of leg `leg` with its hip (HFE axis) at `hip` and its foot-sphere centre at `foot`
-  // (world): the planar two-link solution in the vertical plane along `heading` = (cos yaw,
-  // sin yaw) (exact
+  // (world): the planar two-link solution in the plane through hip → foot perpendicular to the
+  // horizontal axis across `heading` = (cos yaw, sin yaw), the HFE axis of a level trunk (exact
   // for a level trunk roll and HAA in that plane; the knee does not depend on the pitch, which
-  // only moves the hip). A foot out of reach gives the straight leg.
-  Vec3 knee(int leg, const Vec3& hip, const Vec3& foot, const Vec2& heading) const;
+  // only moves the hip). A foot out of reach gives the straight leg. Inline: the cost evaluates
+  // about 30 knees (tested against leg IK/FK in tests/planners/preview_model_test.cc).
+  Vec3 knee(int leg, const Vec3& hip, const Vec3& foot, const Vec2& heading) const {
+    // Along d = foot − hip by a, across it by b (the two-circle intersection), on the side of
+    // n = left × d / |left × d| (backward for a foot below the hip): ahead of the line for a
+    // hind leg, behind it for a front one. With left = (−h_y, h_x, 0),
+    // left × d = (h_x d_z, h_y d_z, −h·d_xy) and |left × d|² = d_z² + (h·d_xy)².
+    const Vec3 d3 = foot - hip;
+    const double d = std::max(std::sqrt(d3.squaredNorm()), 1e-6);
+    const double L1 = thigh_length, L2 = shin_length;
+    const double dd = std::min(d, L1 + L2);
+    const double a = (L1 * L1 - L2 * L2 + dd * dd) * (0.5 / dd);
+    const double b = std::sqrt(std::max(L1 * L1 - a * a, 0.0));
+    const double hd = heading.x() * d3.x() + heading.y() * d3.y();
+    const double nn = std::sqrt(d3.z() * d3.z() + hd * hd);
+    const Vec3 n = nn > 1e-9 * d
+                       ? Vec3(Vec3(heading.x() * d3.z(), heading.y() * d3.z(), -hd) * (1.0 / nn))
+                       : Vec3(-heading.x(), -heading.y(), 0.0);
+    const double side = leg >= idx(Foot::LH) ? 1.0 : -1.0;
+    return hip + (a / d) * d3 - side * b * n;
+  }
 
   // Leg length limit for the trunk height (ours): each hip (HFE axis, relative to the CoM in the
   // base frame at the default posture) stays within max_leg_extension × the leg's full length
@@ -119,6 +140,9 @@ struct PreviewParams {
   };
   TrunkEnd trunk_end(const FootArray<Vec3>& feet_end, const Vec2& com_xy, const Vec3& rpy_start,
                      double t_move) const;
+  // The same with heading = (cos, sin) of rpy_start's yaw, which the cost computes once a cycle.
+  TrunkEnd trunk_end(const FootArray<Vec3>& feet_end, const Vec2& com_xy, const Vec3& rpy_start,
+                     double t_move, const Vec2& heading) const;
 
   // Reads config/coupled.yaml ("coupled.preview.*") and the robot's kinematic data (stance
   // frame, centroidal inertia, mass). Updates `model` at its default posture.
@@ -208,6 +232,8 @@ struct SupportEdges {
 Vec3 fit_plane(const FootArray<Vec3>& points);
 // Roll and pitch that align a base with heading `yaw` to the plane (a, b, c).
 Vec2 plane_roll_pitch(const Vec3& plane, double yaw);
+// The same with heading = (cos yaw, sin yaw).
+Vec2 plane_roll_pitch(const Vec3& plane, const Vec2& heading);
 
 // ---- trajectory generation ----
 
