@@ -31,10 +31,11 @@ XVFB := $(shell command -v xvfb-run >/dev/null 2>&1 && echo 'xvfb-run -a -s "-sc
 test-release: build
 	cd $(BUILD) && $(XVFB) ctest --output-on-failure -j $(JOBS)
 
-# The sanitizer run skips the long obstacle courses of the coupled planner (plan-only courses and
-# the gap and stepping-stone closed loops: 10 minutes under ASan on 2 cores, the same code paths
-# as the flat and pallet runs it keeps); the Release run has them all.
-ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping
+# The sanitizer run skips the long runs of the coupled planner (the plan-only obstacle courses,
+# the flat-ground speed at three more seeds, and the gap and stepping-stone closed loops: over
+# 10 minutes under ASan on 2 cores, the same code paths as the flat and pallet runs it keeps);
+# the Release run has them all.
+ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping
 
 test-asan: build-asan
 	cd $(ASAN_BUILD) && env -u DISPLAY ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -177,5 +177,12 @@ horizon:
   # and keep the cart-table bounded in one phase; a four-foot phase whose CoP steps back and then
   # moves to the shared region of the next triangles (the scripted crawl's start) does.
   launch_duration: 1.0
+  # Command feedback (ours): at cruise the speed handed to the velocity cost (10) is `speed` times
+  # the ratio of the planner's command to the CoM's committed speed over the last committed cycle
+  # (6 phases), within ±this fraction of `speed`; 0 = off. A one-cycle receding horizon commits
+  # only the first phase of each plan, so the executed speed is not the planned average: without
+  # it the flat-ground steady speed varied with the random stream, 0.090-0.121 m/s over solver
+  # seeds 1-8 (mean 0.109); with ±0.3, 0.099-0.107 m/s (tests/planners/coupled_planner_test.cc).
+  max_speed_correction: 0.3
   # Phases committed per optimization: paper Sec. IV-B1 / authors num_controls_ = 1.
   commit_phases: 1

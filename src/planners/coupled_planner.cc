@@ -249,6 +249,10 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.max_course_time = cfg.get_positive(h + "max_course_time");
   p.commit_phases = std::max(1, cfg.get<int>(h + "commit_phases"));
   p.launch_duration = cfg.get_positive(h + "launch_duration");
+  p.max_speed_correction = cfg.get<double>(h + "max_speed_correction");
+  if (p.max_speed_correction < 0.0 || p.max_speed_correction >= 1.0)
+    throw_input_error(cfg.file_of(h + "max_speed_correction"), 0, h + "max_speed_correction",
+                      "must be in [0, 1)");
   return p;
 }
 
@@ -731,6 +735,7 @@ void RecedingPlanner::commit(const preview::PhaseRollout& ph) {
 }
 
 void RecedingPlanner::rest(const Vec2& target, double duration) {
+  committed_count_ = 0;
   last_commit_start_ = state_.t;
   std::vector<Vec2> poly;
   for (int k : {idx(Foot::LF), idx(Foot::RF), idx(Foot::RH), idx(Foot::LH)})
@@ -748,6 +753,7 @@ bool RecedingPlanner::step() {
   // At the goal: four feet down, the CoM to rest at the goal (inside the support polygon).
   if (to_goal.norm() < P.goal_tolerance || to_goal.dot(course_dir_) < P.goal_tolerance) {
     rest(goal_, P.stop_duration);
+
     done_ = true;
     return false;
   }
@@ -787,7 +793,20 @@ bool RecedingPlanner::step() {
   // down on approach, and back onto the course line (ours: the planner otherwise walks around
   // an obstacle whose edges cost more than the floor beside it).
   const Vec2 perp(-course_dir_.y(), course_dir_.x());
-  const double along = std::clamp(to_goal.dot(course_dir_) / P.approach_time, -P.speed, P.speed);
+  double along = std::clamp(to_goal.dot(course_dir_) / P.approach_time, -P.speed, P.speed);
+  // Command feedback (ours): at cruise, the command is scaled by the ratio of the planner's
+  // command to the committed speed over the last committed cycle.
+  if (P.max_speed_correction > 0.0 && committed_count_ == kNumSlots && along >= P.speed) {
+    double travel = 0.0, commanded = 0.0;
+    for (const Committed& c : committed_) {
+      travel += c.travel;
+      commanded += c.commanded;
+    }
+    if (travel > 1e-3 && commanded > 0.0)
+      along = P.speed * std::clamp(commanded / travel, 1.0 - P.max_speed_correction,
+                                   1.0 + P.max_speed_correction);
+  }
+  command_along_ = along;
   const double across = std::clamp(to_goal.dot(perp) / P.approach_time, -P.speed, P.speed);
   const Vec2 command = along * course_dir_ + across * perp;
 
@@ -840,8 +859,15 @@ bool RecedingPlanner::step() {
   ro = planner_.problem().last_rollout();
   int committed = 0;
   for (int i = 0; i < kNumSlots && committed < P.commit_phases; ++i) {
+    const Vec2 from = state_.com_pos.head<2>();
     commit(ro[i]);
-    if (ro[i].duration > 1e-9) ++committed;
+    if (ro[i].duration > 1e-9) {
+      ++committed;
+      std::rotate(committed_.begin(), committed_.begin() + 1, committed_.end());
+      committed_.back() = {(state_.com_pos.head<2>() - from).dot(course_dir_),
+                           command_along_ * ro[i].duration};
+      committed_count_ = std::min(committed_count_ + 1, kNumSlots);
+    }
   }
   return true;
 }

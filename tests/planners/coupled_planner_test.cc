@@ -184,13 +184,10 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
   EXPECT_EQ(f_parallel, f_serial);
 }
 
-// Flat ground, plan only: the planned steady-state speed against the command.
-// NOT MET (disabled, the bar is unchanged): 0.1103 m/s, 0.3 mm/s over the +10 % bound (it was
-// 0.109 before the stairs work). The executed walk holds the command: 0.097 m/s in
-// CoupledClosedLoop.WalksFlatGroundAtTheCommandedSpeed. Measured cause: the receding horizon
-// front-loads the speed; each cycle plans a horizon average of 0.089 m/s (the MCoT (11) pulls it
-// under the command) but its first phase, the one committed, at 0.112 m/s on average, with the
-// slowing down left to later phases that are replanned before they run.
+// Flat ground, plan only: the planned steady-state speed against the command (10 cm/s ± 10 %).
+// Without the command feedback (coupled.horizon.max_speed_correction: 0) it varied with the
+// random stream, 0.090-0.121 m/s over seeds 1-8 (mean 0.109): a one-cycle receding horizon
+// commits only the first phase of each plan, so the executed speed is not the planned average.
 double planned_steady_speed(const RecedingPlanner& rp) {
   const auto& td = rp.touchdowns();
   if (td.size() <= 8u) return 0.0;
@@ -201,7 +198,7 @@ double planned_steady_speed(const RecedingPlanner& rp) {
   return (b.com_pos.x() - a.com_pos.x()) / (td[td.size() - 4].t - td[3].t);
 }
 
-TEST(CoupledPlanner, DISABLED_PlansFlatGroundAtTheCommandedSpeed) {
+TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeed) {
   RecedingPlanner* rp = nullptr;
   const CourseReport r = plan_course("flat", &rp);
   ASSERT_TRUE(r.reached);
@@ -209,6 +206,23 @@ TEST(CoupledPlanner, DISABLED_PlansFlatGroundAtTheCommandedSpeed) {
   const double v = planned_steady_speed(*rp);
   EXPECT_NEAR(v, 0.1, 0.01);
   RecordProperty("flat_speed_mps", std::to_string(v));
+}
+
+// The same bar at other random streams (solver seeds 2-4): the speed does not depend on a lucky
+// stream. Measured with the command feedback over seeds 1-8: 0.099-0.107 m/s.
+TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds) {
+  const auto t = terrain::TerrainSpec::load("flat");
+  for (std::uint64_t seed : {2u, 3u, 4u}) {
+    CoupledParams p = params();
+    p.solver.seed = seed;
+    RecedingPlanner rp(p, t, standing(t), t.goal());
+    rp.plan_all();
+    ASSERT_TRUE(rp.reached_goal()) << "seed " << seed;
+    ASSERT_GT(rp.touchdowns().size(), 8u) << "seed " << seed;
+    const double v = planned_steady_speed(rp);
+    std::printf("flat seed %d planned steady speed %.4f m/s\n", static_cast<int>(seed), v);
+    EXPECT_NEAR(v, 0.1, 0.01) << "seed " << seed;
+  }
 }
 
 // Flat ground, plan only: kinematic reach of every planned stance foot.

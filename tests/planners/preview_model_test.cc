@@ -303,5 +303,54 @@ TEST(PreviewModel, RestPhaseEndsInsideTheSupport) {
   EXPECT_EQ(s.com_vel.norm(), 0.0);
 }
 
+// The rest phase (goal stop, hold): the CoM moves to the target at the support-plane height; where
+// the leg-length cap would lower the trunk below its height (a hind foot a step below, its leg
+// stretched), it stops short instead, so the checked pose of the last walking phase is not
+// lowered (lowering swings a hind knee forward into the riser).
+TEST(PreviewModel, RestPhaseStopsShortRatherThanLoweringTheTrunk) {
+  const PreviewParams p = params();
+  FootArray<Vec3> feet;
+  for (Foot f : kFeet) {
+    const Vec2 xy = p.stance[idx(f)];
+    feet[idx(f)] = Vec3(xy.x(), xy.y(), p.foot_radius);
+  }
+  const Vec3 rpy(0.0, -0.1, 0.0);
+  auto at_rest = [&](double com_z) {
+    PreviewStart s;
+    s.com_pos = Vec3(0.0, 0.0, com_z);
+    s.cop = Vec2::Zero();
+    s.rpy = rpy;
+    s.feet = feet;
+    return s;
+  };
+  // Flat: the CoM reaches a target 4 cm ahead at the plane height.
+  {
+    PreviewStart s = at_rest(p.body_height);
+    plan::MotionPlan plan;
+    append_rest_phase(p, Vec2(0.04, 0.0), 1.0, s, plan);
+    EXPECT_NEAR(s.com_pos.x(), 0.04, 1e-9);
+    EXPECT_NEAR(s.com_pos.z(), p.body_height, 1e-9);
+  }
+  // The right hind foot 14 cm below and 12 cm behind, the trunk where walking leaves it (the
+  // support-plane height, capped by the leg length): on to the target the cap binds, so the CoM
+  // stops where it still allows that height, short of the target.
+  feet[idx(Foot::RH)] += Vec3(-0.12, 0.0, -0.14);
+  const Vec3 plane = fit_plane(feet);
+  auto plane_z = [&](const Vec2& q) {
+    return plane.x() * q.x() + plane.y() * q.y() + plane.z() - p.foot_radius + p.body_height;
+  };
+  const double z0 = std::min(plane_z(Vec2::Zero()), p.max_com_height(Vec2::Zero(), rpy, feet));
+  PreviewStart s = at_rest(z0);
+  // The case: at the target the cap is below both the start height and the plane.
+  ASSERT_LT(p.max_com_height(Vec2(0.04, 0.0), rpy, feet),
+            std::min(z0, plane_z(Vec2(0.04, 0.0))) - 0.002);
+  plan::MotionPlan plan;
+  append_rest_phase(p, Vec2(0.04, 0.0), 1.0, s, plan);
+  EXPECT_LT(s.com_pos.x(), 0.04 - 1e-3);
+  EXPECT_GE(s.com_pos.x(), 0.0);
+  EXPECT_GE(s.com_pos.z(), std::min(z0, plane_z(Vec2(0.04, 0.0))) - 1e-6);
+  EXPECT_LE(s.com_pos.z(), p.max_com_height(s.com_pos.head<2>(), rpy, feet) + 1e-9);
+}
+
 }  // namespace
 }  // namespace quadstep::planners::preview

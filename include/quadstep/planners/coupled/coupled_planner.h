@@ -172,6 +172,10 @@ struct CoupledParams {
   double max_course_time = 120;  // s of planned time before giving up
   int commit_phases = 1;         // phases committed per optimization (receding horizon)
   double launch_duration = 1.0;  // four-foot launch phase from rest, s
+  // Command feedback (ours): at cruise, the speed handed to (10) is the commanded speed times the
+  // ratio of the planner's command to the committed CoM speed over the last committed cycle,
+  // within [1 − max_speed_correction, 1 + max_speed_correction] of it (0 = off).
+  double max_speed_correction = 0.0;
   // config/coupled.yaml and the robot's kinematic data (updates `model` at its default posture).
   static CoupledParams from_config(const Config& cfg, robot::RobotModel& model);
 };
@@ -291,6 +295,14 @@ class RecedingPlanner {
   int holds_ = 0, holds_total_ = 0, infeasible_ = 0, retries_ = 0;
   CycleResult last_cycle_;
   CycleWork work_;
+  // The last committed cycle's phases (command feedback): CoM travel along the course and the
+  // planner's command along it times the phase duration; a rest empties it.
+  struct Committed {
+    double travel = 0.0, commanded = 0.0;
+  };
+  std::array<Committed, preview::kNumSlots> committed_{};
+  int committed_count_ = 0;
+  double command_along_ = 0.0;  // of the cycle being committed
   std::vector<double> cycle_seconds_;
   std::vector<long> cycle_evals_;
   std::vector<Touchdown> touchdowns_;
