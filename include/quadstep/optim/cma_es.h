@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "quadstep/core/types.h"
+#include "quadstep/optim/normal.h"
 
 namespace quadstep::optim {
 
@@ -217,7 +218,7 @@ class CmaEs {
   bool asked_ = false;
 
   std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  ZigguratNormal normal_;  // N(0, 1) for the samples
   CmaEsStop stop_ = CmaEsStop::kRunning;
   CmaEsResult result_;
 };
