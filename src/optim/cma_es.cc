@@ -26,7 +26,8 @@ int grown_lambda(int lambda, double factor) {
 }
 
 // Cyclic Jacobi eigendecomposition of the symmetric a (destroyed: ends diagonal), v ← the
-// eigenvectors as columns. Allocation-free, which Eigen's SelfAdjointEigenSolver is not.
+// eigenvectors as columns. Allocation-free, which Eigen's SelfAdjointEigenSolver is not on
+// matrices without a compile-time maximum size (used above CmaEs::kSmallDimension variables).
 void jacobi_eigen(MatX& a, MatX& v) {
   const int n = static_cast<int>(a.rows());
   v.setIdentity();
@@ -155,6 +156,10 @@ CmaEs::CmaEs(int dimension, const CmaEsOptions& options) : n_(dimension), opt_(o
   jacobi_a_ = MatX::Zero(n_, n_);
   jacobi_v_ = MatX::Zero(n_, n_);
   jacobi_tmp_ = MatX::Zero(n_, n_);
+  if (n_ <= kSmallDimension) {
+    small_c_ = SmallMat::Identity(n_, n_);
+    small_eigen_ = Eigen::SelfAdjointEigenSolver<SmallMat>(n_);
+  }
   d_ = VecX::Ones(n_);
   m_ = VecX::Zero(n_);
   start_mean_ = VecX::Zero(n_);
@@ -426,8 +431,23 @@ void CmaEs::update_eigensystem() {
   for (int j = 0; j < n_; ++j) {
     for (int i = j + 1; i < n_; ++i) c_(j, i) = c_(i, j);
   }
-  // Warm start: Bᵀ·C·B is nearly diagonal after a small C update, so Jacobi needs a sweep or
-  // two, and C = (B·V)·Λ·(B·V)ᵀ. A periodic cold start keeps B orthogonal to rounding level.
+  // Non-positive eigenvalues are rounding: floor them so the condition test ends the run.
+  auto set_d = [&](const auto& eigenvalues) {
+    const double max_ev = std::max(eigenvalues.maxCoeff(), 0.0);
+    for (int i = 0; i < n_; ++i)
+      d_(i) = std::sqrt(std::max(eigenvalues(i), max_ev * 1e-300 + 1e-300));
+  };
+  if (n_ <= kSmallDimension) {
+    // Eigen's tridiagonal QR (about 4x faster than the Jacobi sweeps at n = 26).
+    small_c_ = c_;
+    small_eigen_.compute(small_c_);
+    b_ = small_eigen_.eigenvectors();
+    set_d(small_eigen_.eigenvalues());
+    return;
+  }
+  // Larger n, cyclic Jacobi. Warm start: Bᵀ·C·B is nearly diagonal after a small C update, so
+  // Jacobi needs a sweep or two, and C = (B·V)·Λ·(B·V)ᵀ. A periodic cold start keeps B
+  // orthogonal to rounding level.
   if (decompositions_++ % 64 == 0) {
     jacobi_a_ = c_;
     jacobi_eigen(jacobi_a_, b_);
@@ -443,12 +463,7 @@ void CmaEs::update_eigensystem() {
     jacobi_tmp_.noalias() = b_.lazyProduct(jacobi_v_);
     b_.swap(jacobi_tmp_);
   }
-  double max_ev = 0.0;
-  for (int i = 0; i < n_; ++i) max_ev = std::max(max_ev, jacobi_a_(i, i));
-  // Non-positive eigenvalues are rounding: floor them so the condition test ends the run.
-  for (int i = 0; i < n_; ++i) {
-    d_(i) = std::sqrt(std::max(jacobi_a_(i, i), max_ev * 1e-300 + 1e-300));
-  }
+  set_d(jacobi_a_.diagonal());
 }
 
 double CmaEs::condition() const {

@@ -99,6 +99,14 @@ TEST(CmaEs, Sphere30D) {
   EXPECT_LT(st.mean_evals(), 8000);
 }
 
+// Past CmaEs::kSmallDimension (32) C is decomposed by Jacobi sweeps instead of Eigen's QR.
+TEST(CmaEs, Sphere40DThroughTheJacobiPath) {
+  const Stats st = run_seeds(sphere, 40, 1.0, 0.5, 1e-10, 20000, kSeeds / 2);
+  report("sphere 40D", st, kSeeds / 2);
+  EXPECT_EQ(st.successes, kSeeds / 2);
+  EXPECT_LT(st.mean_evals(), 8000);
+}
+
 TEST(CmaEs, Ellipsoid10D) {
   // Hansen: about 6000 evaluations to 1e-10 with the default λ (condition 1e6).
   const Stats st = run_seeds(ellipsoid, 10, 1.0, 0.5, 1e-10, 12000, kSeeds);
@@ -387,14 +395,14 @@ long allocations_in_steps(CmaEs& es, Objective& obj, int steps) {
 }
 
 TEST(CmaEs, StepDoesNotAllocate) {
-  // The coupled planner's size (n = 26) with the default λ and the authors' λ = 1850, bounded
-  // (penalty path) and unbounded; the eigendecomposition runs inside the counted steps.
+  // The coupled planner's size (n = 26) with the default λ and the authors' λ = 1850, and n = 40,
+  // bounded (penalty path) and unbounded; the eigendecomposition runs inside the counted steps.
   std::printf("[ cma-es   ] allocation counter sees %s\n",
               quadstep::testing::counts_malloc() ? "malloc and operator new" : "operator new");
-  const int n = 26;
   auto quad = [](const Eigen::Ref<const VecX>& x) { return ellipsoid(x) + x.sum(); };
   FunctionObjective<decltype(quad)> obj(quad);
-  for (const int lambda : {-1, 1850}) {
+  // n = 40: the Jacobi path past CmaEs::kSmallDimension.
+  for (const auto& [n, lambda] : {std::pair{26, -1}, std::pair{26, 1850}, std::pair{40, -1}}) {
     for (const bool bounded : {false, true}) {
       CmaEsOptions opt;
       opt.lambda = lambda;
@@ -408,7 +416,7 @@ TEST(CmaEs, StepDoesNotAllocate) {
       es.step(obj);  // warm-up generation
       const int steps = lambda > 0 ? 3 : 40;
       EXPECT_EQ(allocations_in_steps(es, obj, steps), 0)
-          << "lambda " << es.lambda() << " bounded " << bounded;
+          << "n " << n << " lambda " << es.lambda() << " bounded " << bounded;
       // A new warm-started solve reuses the buffers.
       const VecX warm = VecX::Constant(n, 0.2);
       const quadstep::testing::AllocationCounter allocations;

@@ -19,16 +19,21 @@
 //
 // Allocation: everything is sized at construction for λ0 (and, if preallocate_restarts, for the
 // largest IPOP λ). ask/tell/step allocate nothing; restart() may allocate when λ outgrows the
-// buffers, and only then. The eigendecomposition of C is a cyclic Jacobi written for this class,
-// because Eigen's SelfAdjointEigenSolver allocates a Householder workspace on every call.
+// buffers, and only then. Up to kSmallDimension (32) variables C is decomposed by Eigen's
+// SelfAdjointEigenSolver on matrices with that compile-time maximum size, whose Householder
+// workspace then lives on the stack; above it by a cyclic Jacobi written for this class (on
+// dynamic-size matrices Eigen's solver allocates that workspace on every call). Samples come from
+// optim::Xoshiro256PlusPlus and optim::ZigguratNormal (random.h).
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <type_traits>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "quadstep/core/types.h"
-#include "quadstep/optim/normal.h"
+#include "quadstep/optim/random.h"
 
 namespace quadstep::optim {
 
@@ -208,7 +213,14 @@ class CmaEs {
   VecX fit_, raw_f_, scratch_;
   std::vector<int> order_;
   VecX y_w_, tmp_, tmp2_;
-  MatX jacobi_a_, jacobi_v_, jacobi_tmp_;  // eigendecomposition workspace
+  MatX jacobi_a_, jacobi_v_, jacobi_tmp_;  // eigendecomposition workspace (n > kSmallDimension)
+  // Up to kSmallDimension variables, Eigen's tridiagonal QR decomposes C: on matrices with that
+  // compile-time maximum size its workspace is on the stack, so it does not allocate.
+  static constexpr int kSmallDimension = 32;
+  using SmallMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallDimension,
+                                 kSmallDimension>;
+  SmallMat small_c_;
+  Eigen::SelfAdjointEigenSolver<SmallMat> small_eigen_;
   long decompositions_ = 0;
   // Ring buffers: best f per generation (TolFun), IQR of f per generation (boundary weights),
   // best f so far per generation over all restarts (stagnation).
@@ -217,7 +229,7 @@ class CmaEs {
   int stall_len_ = 0, stall_pos_ = 0;
   bool asked_ = false;
 
-  std::mt19937_64 rng_;
+  Xoshiro256PlusPlus rng_;
   ZigguratNormal normal_;  // N(0, 1) for the samples
   CmaEsStop stop_ = CmaEsStop::kRunning;
   CmaEsResult result_;

@@ -1,11 +1,13 @@
-// The ziggurat normal generator against the standard normal law: moments, the CDF at fixed
-// points, and the tail beyond the base layer (the rarely taken branches).
-#include "quadstep/optim/normal.h"
+// The random bit generator's bits and uniforms, and the ziggurat normal generator against the
+// standard normal law: moments, the CDF at fixed points, and the tail beyond the base layer (the
+// rarely taken branches).
+#include "quadstep/optim/random.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 namespace quadstep::optim {
@@ -13,8 +15,35 @@ namespace {
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
+// The generator's 64 bits: each bit set half the time, the top 53 bits' uniform mean and variance
+// (1/2, 1/12), and consecutive draws uncorrelated; seeds give different streams.
+TEST(Xoshiro256PlusPlus, BitsAndUniformsBehave) {
+  Xoshiro256PlusPlus rng(42);
+  const int n = 1'000'000;
+  std::array<long, 64> ones{};
+  double m = 0, v = 0, lag = 0, prev = 0.5;
+  for (int k = 0; k < n; ++k) {
+    const std::uint64_t b = rng();
+    for (int i = 0; i < 64; ++i) ones[i] += (b >> i) & 1;
+    const double u = static_cast<double>(b >> 11) * 0x1.0p-53;
+    m += u;
+    v += (u - 0.5) * (u - 0.5);
+    lag += (u - 0.5) * (prev - 0.5);
+    prev = u;
+  }
+  // Binomial standard error of a bit frequency at n = 1e6: 5e-4; 5 of them allowed.
+  for (int i = 0; i < 64; ++i) EXPECT_NEAR(ones[i] / static_cast<double>(n), 0.5, 2.5e-3) << i;
+  EXPECT_NEAR(m / n, 0.5, 1.5e-3);
+  EXPECT_NEAR(v / n, 1.0 / 12.0, 1e-3);
+  EXPECT_NEAR(lag / n, 0.0, 1e-3);
+  Xoshiro256PlusPlus a(1), b(2), c(1);
+  const std::uint64_t a0 = a(), b0 = b(), c0 = c();
+  EXPECT_NE(a0, b0);
+  EXPECT_EQ(a0, c0);
+}
+
 TEST(ZigguratNormal, MomentsCdfAndTailMatchTheNormalLaw) {
-  std::mt19937_64 rng(42);
+  Xoshiro256PlusPlus rng(42);
   ZigguratNormal normal;
   const int n = 2'000'000;
   double m1 = 0, m2 = 0, m3 = 0, m4 = 0;
@@ -50,7 +79,7 @@ TEST(ZigguratNormal, MomentsCdfAndTailMatchTheNormalLaw) {
 }
 
 TEST(ZigguratNormal, SameSeedSameStream) {
-  std::mt19937_64 a(7), b(7);
+  Xoshiro256PlusPlus a(7), b(7);
   ZigguratNormal na, nb;
   for (int k = 0; k < 1000; ++k) ASSERT_EQ(na(a), nb(b));
 }

@@ -1,5 +1,12 @@
 #pragma once
-// Standard normal variates by the ziggurat method (Marsaglia & Tsang 2000, in Doornik's 2005
+// Random variates for CMA-ES: a fast 64-bit generator and standard normals.
+//
+// Xoshiro256PlusPlus: Blackman & Vigna's xoshiro256++ ("Scrambled linear pseudorandom number
+// generators", 2021), 256 bits of state seeded through splitmix64, about 1 ns a draw (the
+// standard library's mt19937_64 took a sixth of a CMA-ES generation's own time at n = 26,
+// λ = 64). A UniformRandomBitGenerator, so the <random> distributions take it.
+//
+// ZigguratNormal: standard normal variates by the ziggurat method (Marsaglia & Tsang 2000, in Doornik's 2005
 // form "An improved ziggurat method to generate normal random samples": 128 layers, a 53-bit
 // uniform and the layer index from one 64-bit draw). About 4× faster than
 // std::normal_distribution's polar method, which spent most of a CMA-ES generation's sampling
@@ -10,10 +17,44 @@
 
 namespace quadstep::optim {
 
+class Xoshiro256PlusPlus {
+ public:
+  using result_type = std::uint64_t;
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  explicit Xoshiro256PlusPlus(std::uint64_t seed = 1) { this->seed(seed); }
+  // The four state words from splitmix64 of the seed (never all zero).
+  void seed(std::uint64_t seed) {
+    for (std::uint64_t& w : s_) {
+      seed += 0x9e3779b97f4a7c15ULL;
+      std::uint64_t z = seed;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      w = z ^ (z >> 31);
+    }
+  }
+  result_type operator()() {
+    const std::uint64_t out = rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return out;
+  }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::array<std::uint64_t, 4> s_{};
+};
+
 class ZigguratNormal {
  public:
   ZigguratNormal();
-  // One N(0, 1) draw from a 64-bit uniform random bit generator (e.g. std::mt19937_64).
+  // One N(0, 1) draw from a 64-bit uniform random bit generator (Xoshiro256PlusPlus,
+  // std::mt19937_64).
   template <typename Engine>
   double operator()(Engine& g) {
     for (;;) {

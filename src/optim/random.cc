@@ -1,4 +1,4 @@
-#include "quadstep/optim/normal.h"
+#include "quadstep/optim/random.h"
 
 namespace quadstep::optim {
 
