@@ -176,11 +176,12 @@ TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 4
 
 // The stepping stones on the terrain map the robot senses as it walks (depth sensor → OctoMap →
 // costmap, a scan every 0.25 s; unknown cells forbidden), footholds costed on the exact terrain.
-// NOT MET (disabled, the bar is unchanged): it crosses (CoM x 2.13 of 2.13, no fall, 33
-// footholds, 0.071 m/s) but two executed touch-downs cost 1.0 on the exact terrain where the
-// sensed map priced them cheap: LH at (0.970, 0.181) on the first stone's rim and RF at
-// (2.488, -0.229), 4 cm from the goal platform's far edge (the sensed edge bands are narrower
-// than the exact ones where the lower side is hidden from the sensor).
+// NOT MET (disabled, the bar is unchanged): it crosses at every seed measured, but not with every
+// touch-down below the boundary. At solver seed 1 it passes (CoM x 2.13, 29 footholds, highest
+// touch-down 0.68), at seed 3 too (0.66), at seed 2 one touch-down costs 1.0 on the exact terrain
+// where the sensed map priced it cheap (the sensed edge bands are narrower than the exact ones
+// where the lower side is hidden from the sensor). An earlier build: LH at (0.970, 0.181) on the
+// first stone's rim and RF at (2.488, -0.229), 4 cm from the goal platform's far edge.
 TEST(CoupledClosedLoop, DISABLED_CrossesTheSteppingStonesOnTheSensedMap) {
   expect_course(run_course("stepping_stones", 45.0, std::nullopt, "sensed"),
                 "stepping_stones_sensed");
