@@ -180,9 +180,10 @@ horizon:
   # Command feedback (ours): at cruise the speed handed to the velocity cost (10) is `speed` times
   # the ratio of the planner's command to the CoM's committed speed over the last committed cycle
   # (6 phases), within ±this fraction of `speed`; 0 = off. A one-cycle receding horizon commits
-  # only the first phase of each plan, so the executed speed is not the planned average: without
-  # it the flat-ground steady speed varied with the random stream, 0.090-0.121 m/s over solver
-  # seeds 1-8 (mean 0.109); with ±0.3, 0.099-0.107 m/s (tests/planners/coupled_planner_test.cc).
+  # only the first phase of each plan, so the executed speed is not the planned average. Flat
+  # ground, steady speed for 0.1 m/s as `quadstep plan --planner coupled --terrain flat --set
+  # coupled.solver.seed=N` prints it: without the feedback 0.104, 0.131, 0.088, 0.117 m/s at seeds
+  # 1-4; with ±0.3, 0.097-0.107 m/s at seeds 1-8 (tests/planners/coupled_planner_test.cc).
   max_speed_correction: 0.3
   # Phases committed per optimization: paper Sec. IV-B1 / authors num_controls_ = 1.
   commit_phases: 1

@@ -206,6 +206,7 @@ void add_plan_command(CLI::App& app) {
       max_exact = std::max(max_exact, exact);
     }
     j["max_touchdown_cost"] = max_cost;
+    j["steady_speed_mps"] = rp.steady_speed();
     j["max_touchdown_exact_cost"] = max_exact;
     for (const auto& ph : rp.plan().phases()) {
       nlohmann::json p{{"t_start", ph.t_start}, {"duration", ph.duration}};
@@ -235,10 +236,10 @@ void add_plan_command(CLI::App& app) {
       std::printf("map: exact terrain\n");
     std::printf(
         "%s: map=%s reached_goal=%d footholds=%zu max touch-down cost %.2f (exact %.2f) holds=%d "
-        "duration %.1f s; planning: %zu cycles, median %.2f ms, max %.2f ms, total %.3f s -> "
-        "%s/plan.json, plan.png\n",
+        "duration %.1f s steady speed %.3f m/s; planning: %zu cycles, median %.2f ms, max %.2f "
+        "ms, total %.3f s -> %s/plan.json, plan.png\n",
         t.name().c_str(), opt.map.c_str(), rp.reached_goal(), rp.touchdowns().size(), max_cost,
-        max_exact, rp.holds(), rp.plan().duration(), ms.size(), median(ms),
+        max_exact, rp.holds(), rp.plan().duration(), rp.steady_speed(), ms.size(), median(ms),
         ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), total, opt.out_dir.c_str());
   });
 }

@@ -872,6 +872,15 @@ bool RecedingPlanner::step() {
   return true;
 }
 
+double RecedingPlanner::steady_speed() const {
+  if (touchdowns_.size() <= 8u) return 0.0;
+  const double ta = touchdowns_[3].t, tb = touchdowns_[touchdowns_.size() - 4].t;
+  plan::Reference a, b;
+  plan_.sample(ta, a);
+  plan_.sample(tb, b);
+  return (b.com_pos - a.com_pos).head<2>().dot(course_dir_) / (tb - ta);
+}
+
 void RecedingPlanner::plan_all() {
   while (step()) {
   }

@@ -186,30 +186,21 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
 
 // Flat ground, plan only: the planned steady-state speed against the command (10 cm/s ± 10 %).
 // Without the command feedback (coupled.horizon.max_speed_correction: 0) it varied with the
-// random stream, 0.090-0.121 m/s over seeds 1-8 (mean 0.109): a one-cycle receding horizon
-// commits only the first phase of each plan, so the executed speed is not the planned average.
-double planned_steady_speed(const RecedingPlanner& rp) {
-  const auto& td = rp.touchdowns();
-  if (td.size() <= 8u) return 0.0;
-  // Speed over the walking part (from the 4th touch-down to the 4th last).
-  plan::Reference a, b;
-  rp.plan().sample(td[3].t, a);
-  rp.plan().sample(td[td.size() - 4].t, b);
-  return (b.com_pos.x() - a.com_pos.x()) / (td[td.size() - 4].t - td[3].t);
-}
-
+// random stream, 0.090-0.121 m/s over solver seeds 1-8 from this standing start (mean 0.109): a
+// one-cycle receding horizon commits only the first phase of each plan, so the executed speed is
+// not the planned average. With it, 0.095-0.107 m/s.
 TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeed) {
   RecedingPlanner* rp = nullptr;
   const CourseReport r = plan_course("flat", &rp);
   ASSERT_TRUE(r.reached);
   ASSERT_GT(rp->touchdowns().size(), 8u);
-  const double v = planned_steady_speed(*rp);
+  const double v = rp->steady_speed();
   EXPECT_NEAR(v, 0.1, 0.01);
   RecordProperty("flat_speed_mps", std::to_string(v));
 }
 
 // The same bar at other random streams (solver seeds 2-4): the speed does not depend on a lucky
-// stream. Measured with the command feedback over seeds 1-8: 0.099-0.107 m/s.
+// stream.
 TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds) {
   const auto t = terrain::TerrainSpec::load("flat");
   for (std::uint64_t seed : {2u, 3u, 4u}) {
@@ -219,7 +210,7 @@ TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds) {
     rp.plan_all();
     ASSERT_TRUE(rp.reached_goal()) << "seed " << seed;
     ASSERT_GT(rp.touchdowns().size(), 8u) << "seed " << seed;
-    const double v = planned_steady_speed(rp);
+    const double v = rp.steady_speed();
     std::printf("flat seed %d planned steady speed %.4f m/s\n", static_cast<int>(seed), v);
     EXPECT_NEAR(v, 0.1, 0.01) << "seed " << seed;
   }
@@ -231,7 +222,7 @@ TEST(CoupledPlanner, PlansFlatGroundWithinKinematicReach) {
   const CourseReport r = plan_course("flat", &rp);
   ASSERT_TRUE(r.reached);
   const plan::MotionPlan& plan = rp->plan();
-  std::printf("flat planned steady speed %.4f m/s\n", planned_steady_speed(*rp));
+  std::printf("flat planned steady speed %.4f m/s\n", rp->steady_speed());
   // Kinematic reach: at every phase boundary, every foot reachable by leg IK from the base pose
   // the plan implies (base = CoM − the default CoM offset, attitude from the plan).
   robot::RobotModel& m = hyq();

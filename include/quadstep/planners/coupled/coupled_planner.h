@@ -277,6 +277,9 @@ class RecedingPlanner {
   int retries() const { return retries_; }
   // The CMA-ES work of all cycles so far.
   const CycleWork& work() const { return work_; }
+  // Planned CoM speed along the course over the walking part, from the 4th touch-down to the
+  // 4th last (no launch, no stop), m/s; 0 with 8 or fewer touch-downs.
+  double steady_speed() const;
 
  private:
   void commit(const preview::PhaseRollout& ph);
