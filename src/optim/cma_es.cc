@@ -156,10 +156,9 @@ CmaEs::CmaEs(int dimension, const CmaEsOptions& options) : n_(dimension), opt_(o
   jacobi_a_ = MatX::Zero(n_, n_);
   jacobi_v_ = MatX::Zero(n_, n_);
   jacobi_tmp_ = MatX::Zero(n_, n_);
-  if (n_ <= kSmallDimension) {
-    small_c_ = SmallMat::Identity(n_, n_);
-    small_eigen_ = Eigen::SelfAdjointEigenSolver<SmallMat>(n_);
-  }
+  // (The solver stays default-constructed: its storage has the fixed maximum size, and Eigen's
+  // sized constructor leaves its status uninitialized, which UBSan reports once it is copied.)
+  if (n_ <= kSmallDimension) small_c_ = SmallMat::Identity(n_, n_);
   d_ = VecX::Ones(n_);
   m_ = VecX::Zero(n_);
   start_mean_ = VecX::Zero(n_);
