@@ -156,9 +156,8 @@ CmaEs::CmaEs(int dimension, const CmaEsOptions& options) : n_(dimension), opt_(o
   jacobi_a_ = MatX::Zero(n_, n_);
   jacobi_v_ = MatX::Zero(n_, n_);
   jacobi_tmp_ = MatX::Zero(n_, n_);
-  // (The solver stays default-constructed: its storage has the fixed maximum size, and Eigen's
+  // (small_eigen_ stays default-constructed: its storage has the fixed maximum size, and Eigen's
   // sized constructor leaves its status uninitialized, which UBSan reports once it is copied.)
-  if (n_ <= kSmallDimension) small_c_ = SmallMat::Identity(n_, n_);
   d_ = VecX::Ones(n_);
   m_ = VecX::Zero(n_);
   start_mean_ = VecX::Zero(n_);
@@ -259,7 +258,8 @@ void CmaEs::start(const Eigen::Ref<const VecX>& x0) {
 
 Eigen::Ref<const MatX> CmaEs::ask() {
   // x_k = m + σ·B·D·z_k, z_k ~ N(0, I) (tutorial, eq. 38–40); the objective sees proj(x_k).
-  // The λ columns of B·D·Z as one matrix product (the blocking workspace is on the stack).
+  // The λ columns of B·D·Z as one matrix product (the blocking workspace is on the stack); s_
+  // holds D·Z until it is overwritten with the samples below.
   for (int k = 0; k < lambda_; ++k)
     for (int i = 0; i < n_; ++i) z_(i, k) = normal_(rng_);
   s_.leftCols(lambda_).noalias() = d_.asDiagonal() * z_.leftCols(lambda_);
@@ -438,8 +438,7 @@ void CmaEs::update_eigensystem() {
   };
   if (n_ <= kSmallDimension) {
     // Eigen's tridiagonal QR (about 4x faster than the Jacobi sweeps at n = 26).
-    small_c_ = c_;
-    small_eigen_.compute(small_c_);
+    small_eigen_.compute(c_);  // copies C's lower triangle into its own fixed-max storage
     b_ = small_eigen_.eigenvectors();
     set_d(small_eigen_.eigenvalues());
     return;

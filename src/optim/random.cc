@@ -4,7 +4,8 @@ namespace quadstep::optim {
 
 ZigguratNormal::ZigguratNormal() {
   // Layers of equal area V under f(x) = e^{−x²/2}: the base layer is the strip under f(R) plus
-  // the tail, so its pseudo-width is V / f(R); each next edge solves f(x_i) = f(x_{i−1}) + V/x_{i−1}.
+  // the tail, so its pseudo-width is V / f(R); each next edge solves
+  // f(x_i) = f(x_{i−1}) + V / x_{i−1}.
   constexpr double kArea = 9.91256303526217e-3;  // V for 128 layers and R (Doornik, Marsaglia)
   const double f_r = std::exp(-0.5 * kTailStart * kTailStart);
   x_[0] = kArea / f_r;

@@ -753,7 +753,6 @@ bool RecedingPlanner::step() {
   // At the goal: four feet down, the CoM to rest at the goal (inside the support polygon).
   if (to_goal.norm() < P.goal_tolerance || to_goal.dot(course_dir_) < P.goal_tolerance) {
     rest(goal_, P.stop_duration);
-
     done_ = true;
     return false;
   }

@@ -141,9 +141,7 @@ PreviewParams::TrunkEnd PreviewParams::trunk_end(const FootArray<Vec3>& feet_end
     out.rpy[a] = rpy_start[a] + std::clamp(rp_target[a] - rpy_start[a], -limit, limit);
   }
   out.R = rpy_to_matrix(out.rpy.x(), out.rpy.y(), heading.x(), heading.y());
-  out.com_z = std::min(
-      plane.x() * com_xy.x() + plane.y() * com_xy.y() + plane.z() - foot_radius + body_height,
-      max_com_height(com_xy, out.R, feet_end));
+  out.com_z = std::min(plane_com_height(plane, com_xy), max_com_height(com_xy, out.R, feet_end));
   return out;
 }
 
@@ -450,16 +448,13 @@ void append_rest_phase(const PreviewParams& p, const Vec2& target_xy, double dur
                        PreviewStart& state, plan::MotionPlan& plan) {
   Vec2 xy = clamp_into_support(state.feet, target_xy, p.stability_margin);
   const Vec3 plane = fit_plane(state.feet);
-  auto plane_z = [&](const Vec2& q) {
-    return plane.x() * q.x() + plane.y() * q.y() + plane.z() - p.foot_radius + p.body_height;
-  };
   // The support-plane height, capped by the leg length. Where the cap would put the trunk below
   // both its height at the phase start and the plane at the target, the CoM stops short of the
   // target, where the cap still allows that height (bisection along start → target; ours). The
   // last walking phase's pose was checked for shin clearance, and a trunk lowered at rest swings
   // a hind knee forward: measured on the stairs, a hind foot left on the step below, the CoM moved
   // 3 cm on to the goal, the cap lowered the trunk 2 cm and that shin touched the top riser.
-  const double keep = std::min(state.com_pos.z(), plane_z(xy));
+  const double keep = std::min(state.com_pos.z(), p.plane_com_height(plane, xy));
   if (p.max_com_height(xy, state.rpy, state.feet) < keep) {
     const Vec2 from = state.com_pos.head<2>();
     double lo = 0.0, hi = 1.0;
@@ -469,7 +464,8 @@ void append_rest_phase(const PreviewParams& p, const Vec2& target_xy, double dur
     }
     xy = from + lo * (xy - from);
   }
-  const double z = std::min(plane_z(xy), p.max_com_height(xy, state.rpy, state.feet));
+  const double z =
+      std::min(p.plane_com_height(plane, xy), p.max_com_height(xy, state.rpy, state.feet));
   const Vec3 end(xy.x(), xy.y(), z);
   plan::Phase ph;
   ph.t_start = state.t;

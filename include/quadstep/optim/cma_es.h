@@ -219,7 +219,6 @@ class CmaEs {
   static constexpr int kSmallDimension = 32;
   using SmallMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallDimension,
                                  kSmallDimension>;
-  SmallMat small_c_;
   Eigen::SelfAdjointEigenSolver<SmallMat> small_eigen_;
   long decompositions_ = 0;
   // Ring buffers: best f per generation (TolFun), IQR of f per generation (boundary weights),

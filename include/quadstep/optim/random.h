@@ -6,11 +6,13 @@
 // standard library's mt19937_64 took a sixth of a CMA-ES generation's own time at n = 26,
 // λ = 64). A UniformRandomBitGenerator, so the <random> distributions take it.
 //
-// ZigguratNormal: standard normal variates by the ziggurat method (Marsaglia & Tsang 2000, in Doornik's 2005
-// form "An improved ziggurat method to generate normal random samples": 128 layers, a 53-bit
-// uniform and the layer index from one 64-bit draw). About 4× faster than
-// std::normal_distribution's polar method, which spent most of a CMA-ES generation's sampling
-// (tests/optim/normal_test.cc checks moments, CDF and tail against the normal law).
+// ZigguratNormal: standard normal variates by the ziggurat method (Marsaglia & Tsang 2000, in
+// Doornik's 2005 form "An improved ziggurat method to generate normal random samples": 128
+// layers, a 53-bit uniform and the layer index from one 64-bit draw). About 4× faster than
+// std::normal_distribution's polar method, which spent most of a CMA-ES generation's sampling.
+//
+// tests/optim/random_test.cc checks the bits and uniforms, and the normals' moments, CDF and
+// tail against the normal law.
 #include <array>
 #include <cmath>
 #include <cstdint>

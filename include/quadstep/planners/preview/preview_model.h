@@ -140,6 +140,11 @@ struct PreviewParams {
   };
   TrunkEnd trunk_end(const FootArray<Vec3>& feet_end, const Vec2& com_xy, const Vec3& rpy_start,
                      double t_move) const;
+  // CoM height over the support plane z = a x + b y + c at `com_xy`: body_height above the
+  // plane through the feet's ground points (the feet are sphere centres, foot_radius up).
+  double plane_com_height(const Vec3& plane, const Vec2& com_xy) const {
+    return plane.x() * com_xy.x() + plane.y() * com_xy.y() + plane.z() - foot_radius + body_height;
+  }
   // The same with heading = (cos, sin) of rpy_start's yaw, which the cost computes once a cycle.
   TrunkEnd trunk_end(const FootArray<Vec3>& feet_end, const Vec2& com_xy, const Vec3& rpy_start,
                      double t_move, const Vec2& heading) const;
