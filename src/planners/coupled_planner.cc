@@ -5,9 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <limits>
-#include <mutex>
 #include <thread>
 
 #include "quadstep/core/math.h"
@@ -283,48 +281,55 @@ PreviewProblem::PreviewProblem(const PreviewParams& preview, const CostParams& c
 
 double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<false>(x, nullptr); }
 
-// The worker of evaluate_batch: its own problem and one job at a time (the columns [begin, end)
-// of a generation). A generation takes ~0.1 ms, shorter than waking a sleeping thread, so both
-// sides spin on the job counter for a while before they sleep on the condition variable.
+// The worker of evaluate_batch: its own problem and one job at a time (a generation's columns).
+// Both threads claim the columns one by one from a shared counter, so neither waits for the
+// other's share: a thread that drew cheap candidates takes more of them (on the obstacle courses
+// a candidate's cost varies: a foothold in a gap searches for the nearest cheap cell), and a
+// thread the OS preempts (another process on the core) holds back one evaluation, not half a
+// generation. A generation takes ~0.1–0.5 ms, not much longer than waking a sleeping thread, so
+// the worker spins (yielding) for a while before it sleeps on the job counter (a futex).
 struct PreviewProblem::Worker {
   explicit Worker(const PreviewProblem& parent)
       : problem(parent.p_, parent.c_, parent.terrain_), thread([this] { run(); }) {}
   ~Worker() {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      quit.store(true);
-    }
-    wake.notify_one();
+    quit.store(true);
+    posted.fetch_add(1, std::memory_order_release);
+    posted.notify_one();
     thread.join();
   }
-  // Spins of the worker waiting for the next generation before it sleeps (~1 ms).
-  static constexpr int kSpins = 20000;
+  // Yielding spins of the worker waiting for the next generation before it sleeps.
+  static constexpr int kSpins = 2000;
+  // Evaluates claimed columns of the posted job with `pb` until none is left; returns how many.
+  long drain(PreviewProblem& pb) {
+    const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(data, rows, cols,
+                                                            Eigen::OuterStride<>(stride));
+    long count = 0;
+    for (Eigen::Index k; (k = next.fetch_add(1, std::memory_order_relaxed)) < cols; ++count)
+      out[k] = pb.evaluate(X.col(k));
+    return count;
+  }
   void run() {
-    long seen = 0;
+    std::uint32_t seen = 0;
     for (;;) {
-      for (int i = 0; i < kSpins && posted.load(std::memory_order_acquire) == seen && !quit.load();
-           ++i)
+      for (int i = 0; i < kSpins && posted.load(std::memory_order_acquire) == seen; ++i)
         std::this_thread::yield();
-      if (posted.load(std::memory_order_acquire) == seen) {
-        std::unique_lock<std::mutex> lock(mutex);
-        wake.wait(lock, [&] { return quit.load() || posted.load() != seen; });
-      }
+      posted.wait(seen, std::memory_order_acquire);
       if (quit.load()) return;
       seen = posted.load(std::memory_order_acquire);
-      const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(data, rows, end,
-                                                              Eigen::OuterStride<>(stride));
-      for (Eigen::Index k = begin; k < end; ++k) out[k] = problem.evaluate(X.col(k));
+      done = drain(problem);
       finished.store(seen, std::memory_order_release);
+      finished.notify_one();
     }
   }
   PreviewProblem problem;
-  std::mutex mutex;
-  std::condition_variable wake;
   std::atomic<bool> quit{false};
-  std::atomic<long> posted{0}, finished{0};  // job counter: posted by the caller, finished here
+  // Job counter (32 bits: a futex word): posted by the caller, finished here.
+  std::atomic<std::uint32_t> posted{0}, finished{0};
+  std::atomic<Eigen::Index> next{0};  // the next unclaimed column of the job
   const double* data = nullptr;
-  Eigen::Index rows = 0, stride = 0, begin = 0, end = 0;
+  Eigen::Index rows = 0, stride = 0, cols = 0;
   double* out = nullptr;
+  long done = 0;       // columns the worker evaluated in its last job
   std::thread thread;  // last: starts after the members above exist
 };
 
@@ -341,26 +346,24 @@ void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<
     for (Eigen::Index k = 0; k < n; ++k) f(k) = evaluate(X.col(k));
     return;
   }
-  // The worker takes the second half; this thread the first.
-  const Eigen::Index split = n / 2;
+  // Both threads claim columns until none is left (Worker::drain).
   Worker& w = *worker_;
   w.problem.set_start(start_);
   w.problem.set_command(command_);
   w.data = X.data();
   w.rows = X.rows();
   w.stride = X.outerStride();
-  w.begin = split;
-  w.end = n;
+  w.cols = n;
   w.out = f.data();
-  const long job = w.posted.load() + 1;
-  {
-    std::lock_guard<std::mutex> lock(w.mutex);  // pairs with the worker's wait
-    w.posted.store(job, std::memory_order_release);
-  }
-  w.wake.notify_one();
-  for (Eigen::Index k = 0; k < split; ++k) f(k) = evaluate(X.col(k));
-  while (w.finished.load(std::memory_order_acquire) != job) std::this_thread::yield();
-  evaluations_ += n - split;
+  w.next.store(0, std::memory_order_relaxed);
+  const std::uint32_t job = w.posted.load() + 1;
+  w.posted.store(job, std::memory_order_release);
+  w.posted.notify_one();
+  // This thread's evaluations count in evaluate(); the worker's are added below.
+  w.drain(*this);
+  for (std::uint32_t last; (last = w.finished.load(std::memory_order_acquire)) != job;)
+    w.finished.wait(last, std::memory_order_acquire);
+  evaluations_ += w.done;
 }
 
 CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {

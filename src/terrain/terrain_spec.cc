@@ -412,7 +412,7 @@ void TerrainSpec::build_index() {
   extend(ramp_cache_);
   extend(hfield_cache_);
   if (!(x1 > x0 && y1 > y0)) return;
-  index_cell_ = std::max(0.1, std::sqrt((x1 - x0) * (y1 - y0) / 1e5));
+  index_cell_ = std::max(0.025, std::sqrt((x1 - x0) * (y1 - y0) / 4e5));
   index_inv_cell_ = 1.0 / index_cell_;
   index_origin_ = Vec2(x0, y0);
   index_nx_ = static_cast<int>(std::ceil((x1 - x0) / index_cell_)) + 1;
@@ -572,15 +572,21 @@ inline void TerrainSpec::top_of_hfield(int i, double x, double y, Hit& best) con
 }
 
 TerrainSpec::Hit TerrainSpec::top_at(double x, double y) const {
-  Hit best;
-  best.z = -std::numeric_limits<double>::infinity();
-  if (index_nx_ == 0) return best;
+  constexpr Hit kNone{-1, -1, -std::numeric_limits<double>::infinity()};
+  if (index_nx_ == 0) return kNone;
   const double fx = (x - index_origin_.x()) * index_inv_cell_;
   const double fy = (y - index_origin_.y()) * index_inv_cell_;
-  if (!(fx >= 0.0 && fy >= 0.0 && fx < index_nx_ && fy < index_ny_)) return best;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < index_nx_ && fy < index_ny_)) return kNone;
   const size_t cell = static_cast<size_t>(static_cast<int>(fy)) * index_nx_ + static_cast<int>(fx);
   if (const int u = index_uniform_[cell]; u >= 0)
     return {0, u, boxes_[u].center.z() + boxes_[u].size.z() / 2};
+  return top_at_cell(cell, x, y);
+}
+
+[[gnu::noinline]] TerrainSpec::Hit TerrainSpec::top_at_cell(size_t cell, double x,
+                                                            double y) const {
+  Hit best;
+  best.z = -std::numeric_limits<double>::infinity();
   for (int k = index_start_[cell]; k < index_start_[cell + 1]; ++k) {
     const IndexItem& it = index_items_[k];
     switch (it.kind) {

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
@@ -154,9 +155,10 @@ TEST(CoupledPlanner, CostEvaluationAllocatesNothing) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
-// A generation evaluated by two threads (PreviewProblem::evaluate_batch with its worker) gives
-// exactly the serial costs, on the stepping stones from random decision vectors inside the
-// bounds, and allocates nothing per generation.
+// A generation evaluated by two threads (PreviewProblem::evaluate_batch with its worker, both
+// claiming columns from a shared counter) gives exactly the serial costs and counts every column
+// once, on the stepping stones from random decision vectors inside the bounds, for any number of
+// columns, and allocates nothing per generation.
 TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
   const terrain::TerrainSpec stones = terrain::TerrainSpec::load("stepping_stones");
   PreviewProblem serial(params().preview, params().cost, stones);
@@ -177,6 +179,23 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
   parallel.evaluate_batch(X, f_parallel);
   for (int k = 0; k < X.cols(); ++k) EXPECT_EQ(f_parallel(k), f_serial(k)) << k;
   EXPECT_EQ(parallel.evaluations(), X.cols());
+  // Odd, tiny and IPOP-grown generations (λ doubles on a restart).
+  long expected = X.cols();
+  for (int n : {1, 2, 3, 17, 64, 63, 64}) {
+    VecX f(n);
+    f.setConstant(std::numeric_limits<double>::quiet_NaN());
+    parallel.evaluate_batch(X.leftCols(n), f);
+    expected += n;
+    EXPECT_EQ(f, f_serial.head(n)) << n;
+  }
+  MatX X2(lo.size(), 128);
+  X2 << X, X;
+  VecX f2(128);
+  parallel.evaluate_batch(X2, f2);
+  expected += 128;
+  EXPECT_EQ(f2.head(64), f_serial);
+  EXPECT_EQ(f2.tail(64), f_serial);
+  EXPECT_EQ(parallel.evaluations(), expected);
   const auto before = mallinfo2();
   for (int i = 0; i < 200; ++i) parallel.evaluate_batch(X, f_parallel);
   const auto after = mallinfo2();

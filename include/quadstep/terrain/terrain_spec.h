@@ -150,6 +150,9 @@ class TerrainSpec : public TerrainModel {
     double z = 0.0;
   };
   Hit top_at(double x, double y) const;
+  // top_at in a cell no single box covers: every element the index lists there (out of line, so
+  // top_at's uniform-cell path stays a short leaf).
+  Hit top_at_cell(size_t cell, double x, double y) const;
   // One element's top at (x, y), kept in `best` if higher (the tests of top_at).
   void top_of_box(int i, double x, double y, Hit& best) const;
   void top_of_ramp(int i, double x, double y, Hit& best) const;
