@@ -394,7 +394,10 @@ void TerrainSpec::finalize() {
 
 void TerrainSpec::build_index() {
   // The grid covers the union of the caches' boxes (which include the edge tolerance); cells of
-  // 10 cm, coarser for a very large terrain (at most ~10⁵ cells).
+  // 2.5 cm, coarser for a very large terrain (at most ~4·10⁵ cells). Ours: the feet walk 2 cm
+  // inside gap25's side edges, and a 10 cm cell straddling an edge sends every shin sample there
+  // through the general path (plan-only gap25: 40 % fewer instructions in top_at than with 10 cm;
+  // 1 cm gains nothing more).
   index_nx_ = index_ny_ = 0;
   index_start_.clear();
   index_items_.clear();
@@ -412,7 +415,8 @@ void TerrainSpec::build_index() {
   extend(ramp_cache_);
   extend(hfield_cache_);
   if (!(x1 > x0 && y1 > y0)) return;
-  index_cell_ = std::max(0.025, std::sqrt((x1 - x0) * (y1 - y0) / 4e5));
+  constexpr double kCell = 0.025, kMaxCells = 4e5;
+  index_cell_ = std::max(kCell, std::sqrt((x1 - x0) * (y1 - y0) / kMaxCells));
   index_inv_cell_ = 1.0 / index_cell_;
   index_origin_ = Vec2(x0, y0);
   index_nx_ = static_cast<int>(std::ceil((x1 - x0) / index_cell_)) + 1;
