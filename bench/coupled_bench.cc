@@ -5,7 +5,9 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <thread>
 #include <vector>
 
 #include "quadstep/core/config.h"
@@ -60,8 +62,10 @@ void BM_CostEvaluation(benchmark::State& state) {
 BENCHMARK(BM_CostEvaluation);
 
 // One cycle (6 phases) of CMA-ES, warm and (when infeasible) the cold retry, from the states a
-// receding-horizon walk on flat ground visits (the first 20 replans after the launch).
-void BM_OneCycle(benchmark::State& state) {
+// receding-horizon walk on flat ground visits (the first 20 replans after the launch). With
+// `busy` another thread spins all the while (a busy process beside the planner: the two-thread
+// evaluation must not fall far behind one thread when its worker loses its core).
+void one_cycle(benchmark::State& state, bool busy) {
   const auto t = terrain::TerrainSpec::load("flat");
   RecedingPlanner walk(params(), t, standing(t), Vec2(2.5, 0.0));
   std::vector<PreviewStart> starts;
@@ -73,6 +77,13 @@ void BM_OneCycle(benchmark::State& state) {
   double seconds = 0;
   size_t k = 0;
   VecX x0 = params().preview.nominal();
+  std::atomic<bool> stop{false};
+  std::thread hog;
+  if (busy)
+    hog = std::thread([&] {
+      volatile double z = 0;
+      while (!stop.load(std::memory_order_relaxed)) z = z + 1.0;
+    });
   for (auto _ : state) {
     const CycleResult r = planner.optimize(starts[k++ % starts.size()], Vec2(0.1, 0.0), x0);
     ms.push_back(1e3 * r.seconds);
@@ -80,12 +91,17 @@ void BM_OneCycle(benchmark::State& state) {
     seconds += r.seconds;
     x0 = r.x;
   }
+  stop = true;
+  if (hog.joinable()) hog.join();
   state.counters["median_ms"] = median(ms);
   state.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
   state.counters["evals_per_cycle"] = static_cast<double>(evals) / ms.size();
   state.counters["evals_per_s_in_cmaes"] = evals / seconds;
 }
+void BM_OneCycle(benchmark::State& state) { one_cycle(state, false); }
 BENCHMARK(BM_OneCycle)->Unit(benchmark::kMillisecond)->Iterations(60);
+void BM_OneCycleBesideABusyThread(benchmark::State& state) { one_cycle(state, true); }
+BENCHMARK(BM_OneCycleBesideABusyThread)->Unit(benchmark::kMillisecond)->Iterations(60);
 
 // A whole course, plan only, on exact terrain: every cycle to the goal and the stop. Where the
 // CMA-ES work goes: evaluations of the warm runs, the cold retries and the forward runs (with

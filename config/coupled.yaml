@@ -136,9 +136,12 @@ solver:
   # more than a generation's 24 cost evaluations (~1 µs each); 8 takes the flat-ground cycle
   # median from 19 to 7 ms with the same feasibility (tests/planners/coupled_planner_test.cc).
   min_eigen_gap: 8
-  # Threads evaluating a generation's λ candidates, 1 or 2 (ours: the machine's two cores; a
-  # worker thread takes half of each generation, the costs are the same as serially, so plans
-  # do not depend on it: tests/planners/coupled_planner_test.cc).
+  # Threads evaluating a generation's λ candidates, 1 or 2 (ours: the machine's two cores; the
+  # caller and a worker thread claim the candidates one by one, the costs are the same as
+  # serially, so plans do not depend on it: tests/planners/coupled_planner_test.cc). When the
+  # worker loses its core to another process, the next 50 generations run serially
+  # (PreviewProblem::Worker::kStall): with a CPU hog beside it, plan-only gap25 took 5.8-6.9 s
+  # on two threads, 5.8-7.6 s on one, and 12.7-13.5 s with the former fixed halves.
   threads: 2
   # TolFun (optim::CmaEsOptions::f_tolerance): a run stops when the best cost over the last
   # 10 + 30n/λ generations and the current generation's costs both span less than this. Ours.

@@ -299,6 +299,13 @@ struct PreviewProblem::Worker {
   }
   // Yielding spins of the worker waiting for the next generation before it sleeps.
   static constexpr int kSpins = 2000;
+  // A wait for the worker's last evaluation longer than kStall (a generation takes 0.1–0.5 ms,
+  // an evaluation a few µs) means the OS took its core away (another busy process); the next
+  // kSerialGenerations generations then run on the calling thread alone, as threads: 1 (ours:
+  // with a CPU hog beside it, plan-only gap25 took 8.5–12.3 s on two threads that each waited
+  // for the other, 4.6–8.4 s on one).
+  static constexpr std::chrono::microseconds kStall{500};
+  static constexpr int kSerialGenerations = 50;
   // Evaluates claimed columns of the posted job with `pb` until none is left; returns how many.
   long drain(PreviewProblem& pb) {
     const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(data, rows, cols,
@@ -329,7 +336,8 @@ struct PreviewProblem::Worker {
   const double* data = nullptr;
   Eigen::Index rows = 0, stride = 0, cols = 0;
   double* out = nullptr;
-  long done = 0;       // columns the worker evaluated in its last job
+  long done = 0;        // columns the worker evaluated in its last job
+  int serial_left = 0;  // generations still to run serially after a stall (caller's thread)
   std::thread thread;  // last: starts after the members above exist
 };
 
@@ -342,28 +350,34 @@ void PreviewProblem::set_threads(int threads) {
 
 void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) {
   const Eigen::Index n = X.cols();
-  if (!worker_ || n < 2) {
+  Worker* const w = worker_.get();
+  if (!w || n < 2 || w->serial_left > 0) {
+    if (w && w->serial_left > 0) --w->serial_left;
     for (Eigen::Index k = 0; k < n; ++k) f(k) = evaluate(X.col(k));
     return;
   }
   // Both threads claim columns until none is left (Worker::drain).
-  Worker& w = *worker_;
-  w.problem.set_start(start_);
-  w.problem.set_command(command_);
-  w.data = X.data();
-  w.rows = X.rows();
-  w.stride = X.outerStride();
-  w.cols = n;
-  w.out = f.data();
-  w.next.store(0, std::memory_order_relaxed);
-  const std::uint32_t job = w.posted.load() + 1;
-  w.posted.store(job, std::memory_order_release);
-  w.posted.notify_one();
+  w->problem.set_start(start_);
+  w->problem.set_command(command_);
+  w->data = X.data();
+  w->rows = X.rows();
+  w->stride = X.outerStride();
+  w->cols = n;
+  w->out = f.data();
+  w->next.store(0, std::memory_order_relaxed);
+  const std::uint32_t job = w->posted.load() + 1;
+  w->posted.store(job, std::memory_order_release);
+  w->posted.notify_one();
   // This thread's evaluations count in evaluate(); the worker's are added below.
-  w.drain(*this);
-  for (std::uint32_t last; (last = w.finished.load(std::memory_order_acquire)) != job;)
-    w.finished.wait(last, std::memory_order_acquire);
-  evaluations_ += w.done;
+  w->drain(*this);
+  const auto wait_start = std::chrono::steady_clock::now();
+  for (std::uint32_t last; (last = w->finished.load(std::memory_order_acquire)) != job;)
+    w->finished.wait(last, std::memory_order_acquire);
+  evaluations_ += w->done;
+  // Waiting here for longer than a whole generation takes means the worker lost its core
+  // (another process on the machine) in the middle of an evaluation: go serial for a while.
+  if (std::chrono::steady_clock::now() - wait_start > Worker::kStall)
+    w->serial_left = Worker::kSerialGenerations;
 }
 
 CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {

@@ -104,9 +104,10 @@ class PreviewProblem final : public optim::Objective {
   PreviewProblem& operator=(const PreviewProblem&) = delete;
 
   double evaluate(const Eigen::Ref<const VecX>& x) override;
-  // One generation. With set_threads(2) a persistent worker thread evaluates the second half of
-  // the columns on its own copy of the problem (same start and command); every evaluation is a
-  // pure function of x, so the costs are the same as serially. No allocation per call.
+  // One generation. With set_threads(2) this thread and a persistent worker thread (its own copy
+  // of the problem, same start and command) claim the columns one by one; after a stall (the
+  // worker lost its core) a few generations run serially. Every evaluation is a pure function of
+  // x, so the costs are the same as serially. No allocation per call.
   void evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) override;
   // 1 (serial) or 2 threads for evaluate_batch; starts or stops the worker.
   void set_threads(int threads);
