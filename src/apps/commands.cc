@@ -105,7 +105,8 @@ void add_run(CLI::App& app) {
                   "Render a frame of the robot every this many simulated seconds into OUT/frames "
                   "(needs a display, e.g. xvfb-run; skipped with a message otherwise)")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--no-pictures", no_pictures, "Skip tracking.png, torques.png and top_view.png");
+  cmd->add_flag("--no-pictures", no_pictures,
+                "Skip tracking.png, torques.png and top_view.png (and top_view_sensed.png)");
   cmd->callback([] {
     const Config cfg = common.load();
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
@@ -136,9 +137,12 @@ void add_run(CLI::App& app) {
           r.map.scans, r.map.start_scans, r.map.mean_scan_ms, r.map.max_scan_ms);
     std::printf("wrote %s/metrics.json and log.csv", out_dir.c_str());
     if (!no_pictures && !r.csv.empty()) {
-      eval::write_run_pictures(out_dir, r.csv, scenario.terrain(),
-                               scenario.model().torque_limit().maxCoeff());
-      std::printf(", tracking.png, torques.png, top_view.png");
+      eval::RunPictureOptions pictures;
+      pictures.torque_limit = scenario.model().torque_limit().maxCoeff();
+      if (scenario.pipeline()) pictures.sensed_map = &scenario.planning_terrain();
+      eval::write_run_pictures(out_dir, r.csv, scenario.terrain(), pictures);
+      std::printf(", tracking.png, torques.png, top_view.png%s",
+                  pictures.sensed_map ? ", top_view_sensed.png" : "");
     }
     if (frames) std::printf(", %d frames in frames/", frames->frames_written());
     std::printf("\n");

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include "quadstep/core/error.h"
@@ -239,6 +240,27 @@ std::vector<std::filesystem::path> write_run_pictures(const std::filesystem::pat
     overlay_run(h, com, tds);
     h.write_png(dir / "top_view_height.png");
     written.push_back(dir / "top_view_height.png");
+  }
+  if (options.sensed_map) {
+    // The sensed map on the same cells, as the planner saw it at the end (unknown: NaN).
+    const terrain::TerrainModel& m = *options.sensed_map;
+    std::vector<float> sensed(crop.cost.size());
+    for (int iy = 0; iy < crop.ny; ++iy)
+      for (int ix = 0; ix < crop.nx; ++ix) {
+        const Vec2 p = crop.origin + terrain::TerrainSpec::kCostCellSize * Vec2(ix, iy);
+        sensed[static_cast<std::size_t>(iy) * crop.nx + ix] =
+            m.known(p.x(), p.y()) ? static_cast<float>(m.cost(p.x(), p.y()))
+                                  : std::numeric_limits<float>::quiet_NaN();
+      }
+    const viz::GridLayer layer{crop.nx, crop.ny, crop.origin, terrain::TerrainSpec::kCostCellSize,
+                               sensed};
+    viz::GridImage g(layer, {viz::ColorMap::kGreyCost, 0.0, 1.0},
+                     {"sensed cost at the end (" + terrain.name() +
+                          "; unknown magenta), touch-downs and CoM path",
+                      "cost", 1000, 2.0});
+    overlay_run(g, com, tds);
+    g.write_png(dir / "top_view_sensed.png");
+    written.push_back(dir / "top_view_sensed.png");
   }
   return written;
 }

@@ -15,6 +15,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/terrain/terrain_spec.h"
+#include "quadstep/viz/colormap.h"
 #include "quadstep/viz/png.h"
 
 namespace quadstep::eval {
@@ -120,6 +121,43 @@ TEST(RunPictures, TouchDownsFromContactTransitions) {
   }
   EXPECT_EQ(landings, 4);
   EXPECT_TRUE(touch_downs(RunLog::parse(synthetic_csv(false))).empty());
+}
+
+// A map known only for x < 0.2 (cost 0.5 there): top_view_sensed.png shows its known cells in
+// the grey scale and the rest in the unknown colour.
+class HalfKnownMap final : public terrain::TerrainModel {
+ public:
+  double height(double x, double) const override { return x < 0.2 ? 0.0 : NAN; }
+  Vec3 normal(double, double) const override { return Vec3::UnitZ(); }
+  double cost(double x, double) const override { return x < 0.2 ? 0.5 : 1.0; }
+  bool known(double x, double) const override { return x < 0.2; }
+};
+
+TEST(RunPictures, SensedMapGivesItsOwnTopView) {
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  const auto dir = temp_dir("sensed");
+  const HalfKnownMap sensed;
+  RunPictureOptions o;
+  o.sensed_map = &sensed;
+  const auto written = write_run_pictures(dir, synthetic_csv(true), terrain, o);
+  EXPECT_EQ(written.size(), 5u);
+  ASSERT_TRUE(std::filesystem::exists(dir / "top_view_sensed.png"));
+  const viz::Image img = viz::read_png(dir / "top_view_sensed.png");
+  int unknown = 0, grey = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      const viz::Color c = img.at(x, y);
+      unknown += c == viz::kUnknownColor ? 1 : 0;
+      grey += c.r == c.g && c.g == c.b && c.r > 100 && c.r < 155 ? 1 : 0;
+    }
+  EXPECT_GT(unknown, 10000);
+  EXPECT_GT(grey, 10000);
+  // Without a sensed map there is none.
+  const auto dir2 = temp_dir("exact");
+  EXPECT_EQ(write_run_pictures(dir2, synthetic_csv(true), terrain, RunPictureOptions{}).size(), 4u);
+  EXPECT_FALSE(std::filesystem::exists(dir2 / "top_view_sensed.png"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(dir2);
 }
 
 TEST(RunPictures, LogWithoutFeetStillDrawsTheTopView) {

@@ -49,9 +49,14 @@ struct RunPictureOptions {
   bool height_view = true;
   // Map area around the run: the path's bounding box plus this margin, within the terrain.
   double margin = 1.0;  // [m]
+  // The map the planner used when it is not the exact terrain (`quadstep run --map sensed`):
+  // also write top_view_sensed.png, its cost at the end of the run on the same cells (unknown
+  // cells in the unknown colour), with the same touch-downs and CoM path.
+  const terrain::TerrainModel* sensed_map = nullptr;
 };
 
-// Writes tracking.png, torques.png and top_view.png (and top_view_height.png) into `dir`
+// Writes tracking.png, torques.png and top_view.png (and top_view_height.png, and
+// top_view_sensed.png with a sensed map) into `dir`
 // (created), each through a temporary name. Returns the files written. Throws InputError on a
 // malformed log (see RunLog::parse) or when the log lacks t / com_* columns; a log without
 // torque columns skips torques.png, one without foot columns draws no touch-downs.
