@@ -138,6 +138,16 @@ loop:
   # submap would reach past it.
   start_floor: true
   start_floor_margin: 0.05
+  # Further length of that patch ahead of the front feet [m] (ours): the ground under the trunk's
+  # front, which the sensor on the front face never sees either (at the start the map had an
+  # unknown strip at x 0.42-0.48 on gap25, and with the planner's unknown margin nothing was
+  # cheap from 0.38 to 0.52). 0.10 ends the patch at x 0.52, the trunk's front face at 0.50, inside
+  # every start platform (the shortest reaches x 0.60). Measured, closed loop on the sensed map,
+  # solver seeds 1-3: with 0 gap25 crossed at 1 of 3 seeds (the others held before the gap
+  # and gave up at x 0.26-0.28); with 0.10 at 3 of 3 (highest exact touch-down cost 0.001 / 0.142
+  # / 0.164); the stepping stones unchanged (2 of 3 seeds under 0.8); flat, pallet, stairs up
+  # (seed 1) reached their goals with touch-down costs of at most 0.000 / 0.000 / 0.000.
+  start_floor_ahead: 0.10
   # The planner's view of the map (mapping::PlanningMap): a point within this distance [m] (±x,
   # ±y) of an unknown cell costs the maximum. Ours: the paper's 4 cm foothold inaccuracy
   # (Sec. III-A 1); unknown ground next to a foothold may be a drop the sensor could not see

@@ -26,12 +26,16 @@ TerrainPipelineParams TerrainPipelineParams::from_config(const Config& cfg,
   p.start_scan_time = cfg.get<double>("mapping.loop.start_scan_time");
   p.start_floor = cfg.get<bool>("mapping.loop.start_floor");
   p.start_floor_margin = cfg.get<double>("mapping.loop.start_floor_margin");
+  p.start_floor_ahead = cfg.get<double>("mapping.loop.start_floor_ahead");
   p.unknown_margin = cfg.get<double>("mapping.loop.unknown_margin");
   if (!(p.unknown_margin >= 0.0 && p.unknown_margin <= 0.5))
     throw_input_error(cfg.file_of("mapping.loop"), 0, "mapping.loop.unknown_margin",
                       "must be in [0, 0.5] m");
   if (!(p.start_floor_margin >= 0.0 && p.start_floor_margin <= 1.0))
     throw_input_error(cfg.file_of("mapping.loop"), 0, "mapping.loop.start_floor_margin",
+                      "must be in [0, 1] m");
+  if (!(p.start_floor_ahead >= 0.0 && p.start_floor_ahead <= 1.0))
+    throw_input_error(cfg.file_of("mapping.loop"), 0, "mapping.loop.start_floor_ahead",
                       "must be in [0, 1] m");
   if (!(p.start_scan_time >= 0.0 && p.start_scan_time <= 60.0))
     throw_input_error(cfg.file_of("mapping.loop"), 0, "mapping.loop.start_scan_time",
@@ -105,6 +109,7 @@ int TerrainPipeline::initialize_floor(const FootArray<Vec3>& contacts, const Pos
   }
   lo.array() -= p_.start_floor_margin;
   hi.array() += p_.start_floor_margin;
+  hi.x() += p_.start_floor_ahead;  // under the trunk's front, ahead of the front feet
   const double step = 0.5 * occ_.resolution();
   cloud_.points.clear();
   cloud_.origin = base.position;

@@ -174,11 +174,22 @@ TEST(CoupledClosedLoop, CrossesTheSteppingStones) {
 
 TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 45.0), "pallet"); }
 
-// The stepping stones on the terrain map the robot senses as it walks (depth sensor → OctoMap →
+// The 25 cm gap on the terrain map the robot senses as it walks (depth sensor → OctoMap →
 // costmap, a scan every 0.25 s; unknown cells forbidden), footholds costed on the exact terrain.
+// The sensed bands at the gap are wider than the exact ones (drop window 0.08 against 0.06: the
+// near edge hides a strip), so the step across is longer. It needs the floor patch under the
+// trunk's front (mapping.loop.start_floor_ahead): without it nothing was cheap from x 0.38 to
+// 0.52 and it crossed at 1 of solver seeds 1-3. With it, seeds 1-3 all cross: highest exact
+// touch-down cost 0.001 / 0.142 / 0.164, 22 / 25 / 52 footholds (seed 3 shuffles before the
+// goal and needs 60 s).
+TEST(CoupledClosedLoop, CrossesTheTwentyFiveCentimetreGapOnTheSensedMap) {
+  expect_course(run_course("gap25", 40.0, std::nullopt, "sensed"), "gap25_sensed");
+}
+
+// The stepping stones on the sensed map, as above.
 // NOT MET (disabled, the bar is unchanged): it crosses at every seed measured, but not with every
-// touch-down below the boundary. At solver seed 1 it passes (CoM x 2.13, 29 footholds, highest
-// touch-down 0.68), at seed 3 too (0.66), at seed 2 one touch-down costs 1.0 on the exact terrain
+// touch-down below the boundary. At solver seed 1 it passes (CoM x 2.13, 30 footholds, highest
+// touch-down 0.76), at seed 3 too (0.67), at seed 2 one touch-down costs 1.0 on the exact terrain
 // where the sensed map priced it cheap (the sensed edge bands are narrower than the exact ones
 // where the lower side is hidden from the sensor). An earlier build: LH at (0.970, 0.181) on the
 // first stone's rim and RF at (2.488, -0.229), 4 cm from the goal platform's far edge.

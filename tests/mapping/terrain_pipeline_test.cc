@@ -27,6 +27,7 @@ TEST(TerrainPipeline, ConfigHasTheLoopKeys) {
   EXPECT_EQ(p.start_scan_time, 1.0);
   EXPECT_TRUE(p.start_floor);
   EXPECT_EQ(p.start_floor_margin, 0.05);
+  EXPECT_EQ(p.start_floor_ahead, 0.10);
   EXPECT_EQ(p.unknown_margin, 0.04);
   EXPECT_EQ(p.sensor.rate_hz, 20.0);
   // The course's own min_allowed_height reaches the cost parameters.
@@ -34,7 +35,8 @@ TEST(TerrainPipeline, ConfigHasTheLoopKeys) {
   EXPECT_EQ(p.terrain.cost.height_deviation.min_allowed_height, *t.min_allowed_height());
   for (const char* set :
        {"mapping.loop.scan_period=0", "mapping.loop.start_scan_time=-1",
-        "mapping.loop.unknown_margin=-0.1", "mapping.loop.start_floor_margin=2"}) {
+        "mapping.loop.unknown_margin=-0.1", "mapping.loop.start_floor_margin=2",
+        "mapping.loop.start_floor_ahead=-0.1"}) {
     Config cfg = Config::load_default();
     cfg.set(set);
     EXPECT_THROW(TerrainPipelineParams::from_config(cfg, &t), InputError) << set;

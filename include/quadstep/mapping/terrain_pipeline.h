@@ -30,10 +30,11 @@ struct TerrainPipelineParams {
   TerrainMapParams terrain;
   double scan_period = 0.25;     // [s] simulated time between scans in the closed loop
   double start_scan_time = 1.0;  // [s] scanning at the sensor rate while standing at the start
-  // The floor under the standing robot, from its feet (initialize_floor): on/off and the margin
-  // around the stance feet's rectangle [m].
+  // The floor under the standing robot, from its feet (initialize_floor): on/off, the margin
+  // around the stance feet's rectangle and the further length ahead of the front feet [m].
   bool start_floor = true;
   double start_floor_margin = 0.05;
+  double start_floor_ahead = 0.10;
   // [m] planning view: a point this close (in x or y) to an unknown cell costs the maximum.
   double unknown_margin = 0.04;
 
@@ -95,7 +96,7 @@ class TerrainPipeline {
   // The ground under the standing robot, which the sensor at the front of the trunk never sees
   // (its view starts about 0.1 m ahead of the front feet): the plane through the four foot
   // contact points (world), over the feet's rectangle in the base's yaw frame grown by
-  // start_floor_margin, inserted into the occupancy map as a point cloud at half the voxel size
+  // start_floor_margin and lengthened by start_floor_ahead forward, inserted into the occupancy map as a point cloud at half the voxel size
   // (then the usual update), so the costmap computes its features over it as over sensed
   // ground. Proprioception, as elevation_mapping's planar floor initializer
   // (initialize_elevation_map, initialization_method 0: a flat submap at the robot's footprint).
