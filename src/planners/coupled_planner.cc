@@ -302,8 +302,8 @@ struct PreviewProblem::Worker {
   // A wait for the worker's last evaluation longer than kStall (a generation takes 0.1–0.5 ms,
   // an evaluation a few µs) means the OS took its core away (another busy process); the next
   // kSerialGenerations generations then run on the calling thread alone, as threads: 1 (ours:
-  // with a CPU hog beside it, plan-only gap25 took 8.5–12.3 s on two threads that each waited
-  // for the other, 4.6–8.4 s on one).
+  // with a CPU hog beside it, plan-only gap25 took 12.7–13.5 s with fixed halves, 5.8–7.6 s on
+  // one thread, 5.8–6.9 s with this fallback; config/coupled.yaml solver.threads).
   static constexpr std::chrono::microseconds kStall{500};
   static constexpr int kSerialGenerations = 50;
   // Evaluates claimed columns of the posted job with `pb` until none is left; returns how many.
