@@ -94,13 +94,14 @@ class TerrainPipeline {
   int scan_standing(const mjModel* m, const mjData* d, const Pose& base, double t0,
                     double duration);
   // The ground under the standing robot, which the sensor at the front of the trunk never sees
-  // (its view starts about 0.1 m ahead of the front feet): the plane through the four foot
-  // contact points (world), over the feet's rectangle in the base's yaw frame grown by
-  // start_floor_margin and lengthened by start_floor_ahead forward, inserted into the occupancy map as a point cloud at half the voxel size
-  // (then the usual update), so the costmap computes its features over it as over sensed
-  // ground. Proprioception, as elevation_mapping's planar floor initializer
-  // (initialize_elevation_map, initialization_method 0: a flat submap at the robot's footprint).
-  // Returns the number of points.
+  // (under the trunk and the sensor's own mount, to about 0.1 m ahead of the front feet): the
+  // plane through the four foot contact points (world), over the feet's rectangle in the base's
+  // yaw frame grown by start_floor_margin and lengthened by start_floor_ahead forward, inserted
+  // into the occupancy map as a point cloud at half the voxel size (then the usual update), so
+  // the costmap computes its features over it as over sensed ground. Proprioception, as
+  // elevation_mapping's planar floor initializer (initialize_elevation_map,
+  // initialization_method 0: a flat submap at the robot's footprint). Returns the number of
+  // points.
   int initialize_floor(const FootArray<Vec3>& contacts, const Pose& base);
 
   const TerrainMap& map() const { return map_; }
