@@ -224,6 +224,13 @@ void add_plan_command(CLI::App& app) {
                      {"cycle_median_ms", median(ms)},
                      {"cycle_max_ms", ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end())},
                      {"total_s", total}};
+    // Where the CMA-ES work went (deterministic for a seed, unlike the times above).
+    const planners::coupled::CycleWork& w = rp.work();
+    j["planning"]["evaluations"] = {{"warm", w.warm},
+                                    {"warm_retry", w.cold},
+                                    {"forward", w.forward},
+                                    {"forward_retry", w.forward_cold},
+                                    {"total", w.warm + w.cold + w.forward + w.forward_cold}};
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);
     write_atomic(dir / "plan.json", j.dump(2));

@@ -8,6 +8,10 @@
 #include <limits>
 #include <thread>
 
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "quadstep/core/math.h"
 #include "quadstep/robot/robot_model.h"
 
@@ -281,6 +285,24 @@ PreviewProblem::PreviewProblem(const PreviewParams& preview, const CostParams& c
 
 double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<false>(x, nullptr); }
 
+// Linux futex on a 32-bit atomic (ours, instead of std::atomic::wait/notify_one: with GCC 12's
+// libstdc++ a two-thread handoff through them hung, both threads asleep, within ~10^5-10^6
+// generations; measured with a stress loop of evaluate_batch). futex_wait sleeps while the word
+// equals `expected`, at most `timeout` (a safety net: a lost wake-up then costs a timeout, not a
+// hang); futex_wake always enters the kernel (no waiter count to race with).
+void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected,
+                std::chrono::microseconds timeout) {
+  static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
+  const timespec ts{static_cast<time_t>(timeout.count() / 1000000),
+                    static_cast<long>(timeout.count() % 1000000) * 1000};
+  syscall(SYS_futex, reinterpret_cast<const std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, expected,
+          &ts, nullptr, 0);
+}
+void futex_wake(std::atomic<std::uint32_t>& word) {
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE_PRIVATE, 1, nullptr,
+          nullptr, 0);
+}
+
 // The worker of evaluate_batch: its own problem and one job at a time (a generation's columns).
 // Both threads claim the columns one by one from a shared counter, so neither waits for the
 // other's share: a thread that drew cheap candidates takes more of them (on the obstacle courses
@@ -293,8 +315,8 @@ struct PreviewProblem::Worker {
       : problem(parent.p_, parent.c_, parent.terrain_), thread([this] { run(); }) {}
   ~Worker() {
     quit.store(true);
-    posted.fetch_add(1, std::memory_order_release);
-    posted.notify_one();
+    posted.fetch_add(1);
+    futex_wake(posted);
     thread.join();
   }
   // Yielding spins of the worker waiting for the next generation before it sleeps.
@@ -306,6 +328,8 @@ struct PreviewProblem::Worker {
   // one thread, 5.8–6.9 s with this fallback; config/coupled.yaml solver.threads).
   static constexpr std::chrono::microseconds kStall{500};
   static constexpr int kSerialGenerations = 50;
+  // Longest futex sleeps: the idle worker's and the caller's wait for the worker's last column.
+  static constexpr std::chrono::microseconds kIdleTimeout{5000}, kJobTimeout{1000};
   // Evaluates claimed columns of the posted job with `pb` until none is left; returns how many.
   long drain(PreviewProblem& pb) {
     const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(data, rows, cols,
@@ -320,12 +344,12 @@ struct PreviewProblem::Worker {
     for (;;) {
       for (int i = 0; i < kSpins && posted.load(std::memory_order_acquire) == seen; ++i)
         std::this_thread::yield();
-      posted.wait(seen, std::memory_order_acquire);
+      while (posted.load() == seen) futex_wait(posted, seen, kIdleTimeout);
       if (quit.load()) return;
-      seen = posted.load(std::memory_order_acquire);
+      seen = posted.load();
       done = drain(problem);
-      finished.store(seen, std::memory_order_release);
-      finished.notify_one();
+      finished.store(seen);
+      futex_wake(finished);
     }
   }
   PreviewProblem problem;
@@ -366,13 +390,13 @@ void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<
   w->out = f.data();
   w->next.store(0, std::memory_order_relaxed);
   const std::uint32_t job = w->posted.load() + 1;
-  w->posted.store(job, std::memory_order_release);
-  w->posted.notify_one();
+  w->posted.store(job);
+  futex_wake(w->posted);
   // This thread's evaluations count in evaluate(); the worker's are added below.
   w->drain(*this);
   const auto wait_start = std::chrono::steady_clock::now();
-  for (std::uint32_t last; (last = w->finished.load(std::memory_order_acquire)) != job;)
-    w->finished.wait(last, std::memory_order_acquire);
+  for (std::uint32_t last; (last = w->finished.load()) != job;)
+    futex_wait(w->finished, last, Worker::kJobTimeout);
   evaluations_ += w->done;
   // Waiting here for longer than a whole generation takes means the worker lost its core
   // (another process on the machine) in the middle of an evaluation: go serial for a while.

@@ -117,4 +117,25 @@ TEST(Cli, RunWritesMetricsAndLog) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
 }
 
+// Plan only, the coupled planner on flat ground: plan.json says where the CMA-ES work went, the
+// parts add up, and every cycle ran at least one warm generation (λ = 64 evaluations,
+// config/coupled.yaml solver.lambda).
+TEST(Cli, PlanWritesThePlanAndItsWork) {
+  const auto out = temp_dir("plan");
+  const Result r = run("plan --planner coupled --terrain flat --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out / "plan.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["reached_goal"].get<bool>());
+  const auto& p = j["planning"];
+  const long cycles = p["cycles"].get<long>();
+  EXPECT_EQ(cycles, static_cast<long>(p["cycle_ms"].size()));
+  const auto& e = p["evaluations"];
+  const long warm = e["warm"].get<long>();
+  EXPECT_EQ(e["total"].get<long>(), warm + e["warm_retry"].get<long>() +
+                                        e["forward"].get<long>() + e["forward_retry"].get<long>());
+  EXPECT_GE(warm, 64 * cycles);
+  EXPECT_TRUE(std::filesystem::exists(out / "plan.png"));
+}
+
 }  // namespace

@@ -8,11 +8,13 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <thread>
 
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
@@ -201,6 +203,59 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
   const auto after = mallinfo2();
   EXPECT_EQ(before.uordblks, after.uordblks);
   EXPECT_EQ(f_parallel, f_serial);
+}
+
+// The caller/worker handoff of evaluate_batch, as often as it can happen: generations of two
+// columns for 3 s of wall time, every cost against the serial one. With std::atomic::wait and
+// notify_one (GCC 12's libstdc++) this hung, both threads asleep, after 1.2·10^5-2.2·10^6
+// generations of 2, 4 or 64 columns in 20 s runs (a plan-only suite hung in 2 of ~60 courses);
+// the raw futex ran 3.3·10^6 generations of 2 columns in 20 s without one. A watchdog ends the
+// test if no generation completes for 10 s (the futex timeouts should make that impossible).
+TEST(CoupledPlanner, TwoThreadBatchSurvivesRapidHandoffs) {
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  PreviewProblem serial(params().preview, params().cost, flat);
+  PreviewProblem parallel(params().preview, params().cost, flat);
+  parallel.set_threads(2);
+  for (PreviewProblem* p : {&serial, &parallel}) {
+    p->set_start(standing(flat));
+    p->set_command(Vec2(0.1, 0.0));
+  }
+  VecX lo, hi;
+  params().preview.bounds(lo, hi);
+  srand(5);
+  MatX X(lo.size(), 2);
+  for (int k = 0; k < X.cols(); ++k)
+    X.col(k) = lo + (hi - lo).cwiseProduct(0.5 * (VecX::Random(lo.size()).array() + 1.0).matrix());
+  const Eigen::Vector2d expected(serial.evaluate(X.col(0)), serial.evaluate(X.col(1)));
+  std::atomic<long> generations{0};
+  std::atomic<bool> stop{false};
+  std::thread watchdog([&] {
+    long last = -1;
+    for (int still = 0; !stop.load(); std::this_thread::sleep_for(std::chrono::milliseconds(100))) {
+      const long g = generations.load();
+      still = g == last ? still + 1 : 0;
+      last = g;
+      if (still >= 100) {
+        std::fprintf(stderr, "evaluate_batch hung after %ld generations\n", g);
+        std::_Exit(1);
+      }
+    }
+  });
+  VecX f(2);
+  long mismatches = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+    for (int i = 0; i < 100; ++i) {
+      parallel.evaluate_batch(X, f);
+      mismatches += f(0) != expected(0) || f(1) != expected(1);
+    }
+    generations.fetch_add(100);
+  }
+  stop = true;
+  watchdog.join();
+  std::printf("%ld generations of 2 columns in 3 s\n", generations.load());
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(parallel.evaluations(), 2 * generations.load());
 }
 
 // Flat ground, plan only: the planned steady-state speed against the command (10 cm/s ± 10 %).
