@@ -211,6 +211,8 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
 // generations of 2, 4 or 64 columns in 20 s runs (a plan-only suite hung in 2 of ~60 courses);
 // the raw futex ran 3.3·10^6 generations of 2 columns in 20 s without one. A watchdog ends the
 // test if no generation completes for 10 s (the futex timeouts should make that impossible).
+// A weak detector: against the old handoff, 3 runs of this 3 s test (1.3·10^6 generations) did
+// not hang; the 20 s loop above did every time.
 TEST(CoupledPlanner, TwoThreadBatchSurvivesRapidHandoffs) {
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
   PreviewProblem serial(params().preview, params().cost, flat);
