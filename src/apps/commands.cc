@@ -1,5 +1,6 @@
 #include "apps/commands.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/eval/run_pictures.h"
 #include "quadstep/eval/scenario.h"
+#include "quadstep/eval/touchdowns.h"
 #include "quadstep/sim/renderer.h"
 #include "quadstep/terrain/terrain_spec.h"
 
@@ -125,11 +127,21 @@ void add_run(CLI::App& app) {
         std::printf("frames skipped: %s\n", renderer->unavailable_reason().c_str());
       }
     }
+    // Executed footholds, costed on the exact terrain (as the closed-loop tests count them).
+    eval::TouchdownDetector touchdowns(scenario.terrain());
     const eval::ScenarioResult r = scenario.run([&](const sim::StepSample& s) {
       if (frames) frames->maybe_write(s.world.data());
+      touchdowns.update(s.state.t, s.world);
     });
-    eval::write_run_outputs(out_dir, r.metrics, r.csv);
-    print_metrics_line(r.metrics);
+    eval::RunMetrics metrics = r.metrics;
+    metrics.touchdowns = static_cast<long>(touchdowns.touchdowns().size());
+    for (const auto& td : touchdowns.touchdowns())
+      metrics.max_touchdown_cost = std::max(metrics.max_touchdown_cost, td.cost);
+    eval::write_run_outputs(out_dir, metrics, r.csv);
+    print_metrics_line(metrics);
+    if (metrics.touchdowns > 0)
+      std::printf("touch-downs: %ld, highest exact terrain cost %.3f\n", metrics.touchdowns,
+                  metrics.max_touchdown_cost);
     if (r.map.scans > 0)
       std::printf(
           "map: sensed, %d scans (%d standing at the start), scan + update mean %.1f ms, "

@@ -10,7 +10,7 @@
 namespace quadstep::eval {
 
 nlohmann::json RunMetrics::to_json() const {
-  return {{"terrain", terrain},
+  nlohmann::json j = {{"terrain", terrain},
           {"controller", controller},
           {"planner", planner},
           {"sim_time_s", sim_time},
@@ -38,6 +38,11 @@ nlohmann::json RunMetrics::to_json() const {
           {"average_speed_mps", average_speed},
           {"start_base", {start_base.x(), start_base.y(), start_base.z()}},
           {"end_base", {end_base.x(), end_base.y(), end_base.z()}}};
+  if (touchdowns >= 0) {
+    j["touchdowns"] = touchdowns;
+    j["max_touchdown_cost"] = max_touchdown_cost;
+  }
+  return j;
 }
 
 RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz) : world_(world) {

@@ -112,9 +112,25 @@ TEST(Cli, RunWritesMetricsAndLog) {
   EXPECT_GT(j["real_time_factor"].get<double>(), 0.0);
   EXPECT_GT(j["base_height_min_m"].get<double>(), 0.5);
   EXPECT_TRUE(std::filesystem::exists(out / "log.csv"));
+  EXPECT_EQ(j["touchdowns"].get<long>(), 0);  // standing: no foot leaves the ground
   // Nothing half-written left behind.
   for (const auto& e : std::filesystem::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+// Closed loop, the coupled planner and the WBC, the first seconds on flat ground: metrics.json
+// counts the executed footholds and gives their highest exact terrain cost (0 on flat ground).
+TEST(Cli, CoupledRunCountsItsTouchdowns) {
+  const auto out = temp_dir("coupled_run");
+  const Result r = run("run --terrain flat --controller wbc --planner coupled --duration 4 "
+                       "--no-pictures --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out / "metrics.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["fell"].get<bool>());
+  EXPECT_GE(j["touchdowns"].get<long>(), 2);  // after the 1 s launch, LH then LF (0.5-0.9 s each)
+  EXPECT_EQ(j["max_touchdown_cost"].get<double>(), 0.0);
+  EXPECT_NE(r.out.find("touch-downs: "), std::string::npos) << r.out;
 }
 
 // Plan only, the coupled planner on flat ground: plan.json says where the CMA-ES work went, the

@@ -40,6 +40,10 @@ struct RunMetrics {
   // Progress.
   double distance_x = 0, average_speed = 0;
   Vec3 start_base = Vec3::Zero(), end_base = Vec3::Zero();
+  // Executed footholds (eval::TouchdownDetector) and the highest exact terrain cost among them;
+  // -1 = not counted (left out of the JSON).
+  long touchdowns = -1;
+  double max_touchdown_cost = 0;
 
   nlohmann::json to_json() const;
 };
