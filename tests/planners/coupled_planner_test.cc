@@ -157,25 +157,37 @@ TEST(CoupledPlanner, CostEvaluationAllocatesNothing) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+// A serial problem and a two-thread one on `t`, both from the standing start at 0.1 m/s, and
+// `cols` random decision vectors inside the bounds (srand(seed)).
+struct BatchSetup {
+  BatchSetup(const terrain::TerrainModel& t, int cols, unsigned seed)
+      : serial(params().preview, params().cost, t), parallel(params().preview, params().cost, t) {
+    parallel.set_threads(2);
+    for (PreviewProblem* p : {&serial, &parallel}) {
+      p->set_start(standing(t));
+      p->set_command(Vec2(0.1, 0.0));
+    }
+    VecX lo, hi;
+    params().preview.bounds(lo, hi);
+    srand(seed);
+    X.resize(lo.size(), cols);
+    for (int k = 0; k < X.cols(); ++k)
+      X.col(k) =
+          lo + (hi - lo).cwiseProduct(0.5 * (VecX::Random(lo.size()).array() + 1.0).matrix());
+  }
+  PreviewProblem serial, parallel;
+  MatX X;
+};
+
 // A generation evaluated by two threads (PreviewProblem::evaluate_batch with its worker, both
 // claiming columns from a shared counter) gives exactly the serial costs and counts every column
 // once, on the stepping stones from random decision vectors inside the bounds, for any number of
 // columns, and allocates nothing per generation.
 TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
   const terrain::TerrainSpec stones = terrain::TerrainSpec::load("stepping_stones");
-  PreviewProblem serial(params().preview, params().cost, stones);
-  PreviewProblem parallel(params().preview, params().cost, stones);
-  parallel.set_threads(2);
-  for (PreviewProblem* p : {&serial, &parallel}) {
-    p->set_start(standing(stones));
-    p->set_command(Vec2(0.1, 0.0));
-  }
-  VecX lo, hi;
-  params().preview.bounds(lo, hi);
-  srand(11);
-  MatX X(lo.size(), 64);
-  for (int k = 0; k < X.cols(); ++k)
-    X.col(k) = lo + (hi - lo).cwiseProduct(0.5 * (VecX::Random(lo.size()).array() + 1.0).matrix());
+  BatchSetup b(stones, 64, 11);
+  PreviewProblem &serial = b.serial, &parallel = b.parallel;
+  const MatX& X = b.X;
   VecX f_serial(X.cols()), f_parallel(X.cols());
   for (int k = 0; k < X.cols(); ++k) f_serial(k) = serial.evaluate(X.col(k));
   parallel.evaluate_batch(X, f_parallel);
@@ -190,7 +202,7 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
     expected += n;
     EXPECT_EQ(f, f_serial.head(n)) << n;
   }
-  MatX X2(lo.size(), 128);
+  MatX X2(X.rows(), 128);
   X2 << X, X;
   VecX f2(128);
   parallel.evaluate_batch(X2, f2);
@@ -215,19 +227,9 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
 // not hang; the 20 s loop above did every time.
 TEST(CoupledPlanner, TwoThreadBatchSurvivesRapidHandoffs) {
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
-  PreviewProblem serial(params().preview, params().cost, flat);
-  PreviewProblem parallel(params().preview, params().cost, flat);
-  parallel.set_threads(2);
-  for (PreviewProblem* p : {&serial, &parallel}) {
-    p->set_start(standing(flat));
-    p->set_command(Vec2(0.1, 0.0));
-  }
-  VecX lo, hi;
-  params().preview.bounds(lo, hi);
-  srand(5);
-  MatX X(lo.size(), 2);
-  for (int k = 0; k < X.cols(); ++k)
-    X.col(k) = lo + (hi - lo).cwiseProduct(0.5 * (VecX::Random(lo.size()).array() + 1.0).matrix());
+  BatchSetup b(flat, 2, 5);
+  PreviewProblem &serial = b.serial, &parallel = b.parallel;
+  const MatX& X = b.X;
   const Eigen::Vector2d expected(serial.evaluate(X.col(0)), serial.evaluate(X.col(1)));
   std::atomic<long> generations{0};
   std::atomic<bool> stop{false};
