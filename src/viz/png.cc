@@ -34,7 +34,8 @@ void write_png(const std::filesystem::path& path, const Image& img) {
   const std::string bytes = encode_png(img);
   // The temporary name write_file_atomic uses: removed again if the write or rename fails.
   const std::filesystem::path tmp =
-      path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(getpid()));
+      path.parent_path() /
+      (std::string(".") + path.filename().string() + ".tmp" + std::to_string(getpid()));
   std::error_code ec;
   try {
     write_file_atomic(path, bytes);
