@@ -21,6 +21,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/eval/scenario.h"
+#include "quadstep/eval/course_run.h"
 #include "quadstep/eval/touchdowns.h"
 #include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
@@ -258,46 +259,18 @@ int run_coupled_demo(const Config& cfg, const std::string& out_dir) {
       "\n3) Coupled planner (Sec. IV, CMA-ES) + whole-body controller: stepping stones\n\n");
   eval::ScenarioOptions so;
   so.terrain = "stepping_stones";
-  so.controller = "wbc";
-  so.planner = "coupled";
   so.duration = 60.0;
-  eval::Scenario sc(so, cfg);
-  const planners::coupled::CoupledReferenceSource* coupled = nullptr;
-  sc.set_source_wrapper([&](plan::ReferenceSource& s) -> plan::ReferenceSource& {
-    coupled = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
-    return s;
-  });
-  // Executed footholds: each foot's first contact after a swing (eval::TouchdownDetector, as
-  // the closed-loop tests count them).
-  eval::TouchdownDetector detector(sc.terrain());
-  int footholds = 0;
-  double max_cost = 0;
-  bool reached = false;
-  std::vector<double> cycles;
-  const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
-    if (detector.update(s.state.t, s.world)) {
-      ++footholds;
-      max_cost = std::max(max_cost, detector.touchdowns().back().cost);
-    }
-    if (coupled) {
-      reached = coupled->planner().reached_goal();
-      if (coupled->planner().cycle_seconds().size() != cycles.size())
-        cycles = coupled->planner().cycle_seconds();
-    }
-  });
+  const eval::CourseRun run = eval::run_course(so, cfg);
+  const eval::RunMetrics& m = run.result.metrics;
   const auto dir = std::filesystem::path(out_dir) / "coupled_stepping_stones";
-  eval::write_run_outputs(dir, r.metrics, r.csv);
-  const double x_end = sc.world().com_position().x();
-  const bool success =
-      !r.metrics.fell && reached && x_end > sc.terrain().goal().x() - 0.1 && max_cost < 0.8;
-  std::vector<double> ms;
-  for (double c : cycles) ms.push_back(1e3 * c);
+  eval::write_run_outputs(dir, m, run.result.csv);
+  const bool success = run.crossed(cfg.get_positive("bench.goal_margin"));
   std::printf(
-      "  success %s (fell %s, reached goal %s, CoM x %.2f of %.2f m), footholds %d (max terrain "
+      "  success %s (fell %s, reached goal %s, CoM x %.2f of %.2f m), footholds %zu (max terrain "
       "cost %.3f), average speed %.3f m/s, planning median %.1f ms / max %.1f ms over %zu cycles\n",
-      success ? "yes" : "NO", r.metrics.fell ? "YES" : "no", reached ? "yes" : "no", x_end,
-      sc.terrain().goal().x(), footholds, max_cost, r.metrics.average_speed, median(ms),
-      ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()), ms.size());
+      success ? "yes" : "NO", m.fell ? "YES" : "no", run.planner_reached ? "yes" : "no", run.x_end,
+      run.goal_x, run.touchdowns.size(), run.max_touchdown_cost(), m.average_speed,
+      run.plan_median_ms(), run.plan_max_ms(), run.cycle_seconds.size());
   std::printf("  outputs in %s/\n", dir.c_str());
   return success ? 0 : 1;
 }

@@ -5,10 +5,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
+#include "quadstep/core/paths.h"
+#include "quadstep/eval/course_run.h"
 #include "quadstep/eval/run_pictures.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/eval/touchdowns.h"
@@ -240,6 +246,135 @@ void add_demo(CLI::App& app) {
   });
 }
 
+// The closed-loop suite (config/bench.yaml): every course at every seed, a line per run as it
+// ends, a table per course, and OUT/bench.json. Exit code 0 when every run crossed, 3 otherwise.
+void add_bench(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "bench",
+      "The closed-loop suite: the coupled planner and the WBC on every course of "
+      "config/bench.yaml at every solver seed; prints each run and a table, writes bench.json");
+  static CommonOptions common;
+  static std::string out_dir = "out/bench";
+  static std::vector<int> seeds;
+  static std::vector<std::string> only;
+  static std::string map = "exact";
+  cmd->add_option("--seeds", seeds, "Solver seeds, e.g. 1,2,3 (default: bench.seeds)")
+      ->delimiter(',');
+  cmd->add_option("--course", only, "Run only this course (terrain name); repeatable");
+  cmd->add_option("--map", map, "Terrain of the planner: exact or sensed (as run --map)")
+      ->capture_default_str();
+  cmd->add_option("--out", out_dir, "Output folder for bench.json")->capture_default_str();
+  common.add_to(cmd);
+  cmd->callback([] {
+    Config cfg = common.load();
+    const std::string file = cfg.file_of("bench.courses");
+    // The suite, checked before anything runs.
+    struct Course {
+      std::string terrain;
+      double duration;
+      std::optional<double> goal;
+    };
+    std::vector<Course> courses;
+    const YAML::Node list = cfg.node("bench.courses");
+    if (!list.IsSequence()) throw_input_error(file, list.Mark().line + 1, "bench.courses",
+                                              "is not a list");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const YAML::Node c = list[i];
+      const std::string field = "bench.courses[" + std::to_string(i) + "]";
+      if (!c.IsMap() || !c["terrain"] || !c["duration"])
+        throw_input_error(file, c.Mark().line + 1, field, "needs terrain and duration");
+      Course k;
+      try {
+        k.terrain = c["terrain"].as<std::string>();
+        k.duration = c["duration"].as<double>();
+        if (c["goal"]) k.goal = c["goal"].as<double>();
+      } catch (const YAML::Exception&) {
+        throw_input_error(file, c.Mark().line + 1, field, "has a value of the wrong type");
+      }
+      if (!(k.duration > 0))
+        throw_input_error(file, c.Mark().line + 1, field + ".duration", "must be positive");
+      if (only.empty() || std::find(only.begin(), only.end(), k.terrain) != only.end()) {
+        terrain::TerrainSpec::load(k.terrain);  // a bad name fails here, before any run
+        courses.push_back(k);
+      }
+    }
+    if (courses.empty()) throw_input_error("--course", 0, "", "matches no course of bench.courses");
+    if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
+    const double margin = cfg.get_positive("bench.goal_margin");
+    const int total = static_cast<int>(courses.size() * seeds.size());
+    std::printf("bench: %zu course(s) x %zu seed(s), map %s\n", courses.size(), seeds.size(),
+                map.c_str());
+    nlohmann::json runs = nlohmann::json::array();
+    int crossed_all = 0, k = 0;
+    std::vector<std::string> table;
+    for (const Course& c : courses) {
+      int crossed = 0;
+      double worst = 0, plan_max = 0;
+      std::vector<double> medians;
+      for (int seed : seeds) {
+        Config run_cfg = cfg;
+        run_cfg.set("coupled.solver.seed=" + std::to_string(seed));
+        eval::ScenarioOptions o;
+        o.terrain = c.terrain;
+        o.duration = c.duration;
+        o.goal_x = c.goal;
+        o.log = false;
+        o.map = map;
+        const eval::CourseRun r = eval::run_course(o, run_cfg);
+        const eval::RunMetrics& m = r.result.metrics;
+        const bool ok = r.crossed(margin);
+        crossed += ok;
+        worst = std::max(worst, r.max_touchdown_cost());
+        plan_max = std::max(plan_max, r.plan_max_ms());
+        medians.push_back(r.plan_median_ms());
+        const auto [err_median, err_max] = r.foothold_error();
+        std::printf(
+            "[%d/%d] %-16s seed %-3d %s  fell %s, CoM x %.2f of %.2f, %zu footholds, max cost "
+            "%.3f, %.3f m/s (steady %.3f), planning median %.0f / max %.0f ms, wall %.1f s\n",
+            ++k, total, c.terrain.c_str(), seed, ok ? "crossed" : "FAILED", m.fell ? "yes" : "no",
+            r.x_end, r.goal_x, r.touchdowns.size(), r.max_touchdown_cost(), m.average_speed,
+            r.steady_speed(), r.plan_median_ms(), r.plan_max_ms(), m.wall_time);
+        std::fflush(stdout);
+        runs.push_back({{"terrain", c.terrain},
+                        {"seed", seed},
+                        {"map", map},
+                        {"crossed", ok},
+                        {"fell", m.fell},
+                        {"planner_reached", r.planner_reached},
+                        {"x_end", r.x_end},
+                        {"goal_x", r.goal_x},
+                        {"footholds", r.touchdowns.size()},
+                        {"max_touchdown_cost", r.max_touchdown_cost()},
+                        {"foothold_error_median_m", err_median},
+                        {"foothold_error_max_m", err_max},
+                        {"average_speed_mps", m.average_speed},
+                        {"steady_speed_mps", r.steady_speed()},
+                        {"controller_failures", m.controller_failures},
+                        {"plan_cycles", r.cycle_seconds.size()},
+                        {"plan_median_ms", r.plan_median_ms()},
+                        {"plan_max_ms", r.plan_max_ms()},
+                        {"sim_time_s", m.sim_time},
+                        {"wall_time_s", m.wall_time}});
+      }
+      crossed_all += crossed;
+      std::sort(medians.begin(), medians.end());
+      char line[256];
+      std::snprintf(line, sizeof line, "%-16s %3d of %-3zu %10.3f %12.0f %12.0f", c.terrain.c_str(),
+                    crossed, seeds.size(), worst, medians[medians.size() / 2], plan_max);
+      table.push_back(line);
+    }
+    std::printf("\n%-16s %-9s %10s %12s %12s\n", "course", "crossed", "max cost",
+                "plan med ms", "plan max ms");
+    for (const auto& l : table) std::printf("%s\n", l.c_str());
+    std::printf("\nbench: %d of %d runs crossed\n", crossed_all, total);
+    std::filesystem::create_directories(out_dir);
+    const nlohmann::json j = {{"runs", runs}, {"crossed", crossed_all}, {"runs_total", total}};
+    write_file_atomic(std::filesystem::path(out_dir) / "bench.json", j.dump(2) + "\n");
+    std::printf("wrote %s/bench.json\n", out_dir.c_str());
+    g_exit_code = crossed_all == total ? 0 : 3;
+  });
+}
+
 }  // namespace
 
 void register_commands(CLI::App& app) {
@@ -248,6 +383,7 @@ void register_commands(CLI::App& app) {
   add_demo(app);
   add_map_command(app);
   add_plan_command(app);
+  add_bench(app);
 }
 
 int exit_code() { return g_exit_code; }

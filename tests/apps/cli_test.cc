@@ -133,6 +133,35 @@ TEST(Cli, CoupledRunCountsItsTouchdowns) {
   EXPECT_NE(r.out.find("touch-downs: "), std::string::npos) << r.out;
 }
 
+// The closed-loop suite, cut down to one short course (0.5 m on flat ground) at one seed: a line
+// per run, the table, and bench.json with the run's figures; exit code 0 when every run crossed.
+// A course without its duration is bad input (exit 2, nothing written).
+TEST(Cli, BenchRunsTheSuiteAndWritesBenchJson) {
+  const auto out = temp_dir("bench");
+  const Result r = run("bench --seeds 1 --set 'bench.courses=[{terrain: flat, duration: 20, "
+                       "goal: 0.5}]' --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[1/1] flat"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bench: 1 of 1 runs crossed"), std::string::npos) << r.out;
+  std::ifstream in(out / "bench.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["runs"].size(), 1u);
+  const auto& run0 = j["runs"][0];
+  EXPECT_TRUE(run0["crossed"].get<bool>());
+  EXPECT_TRUE(run0["planner_reached"].get<bool>());
+  EXPECT_GT(run0["x_end"].get<double>(), 0.4);
+  EXPECT_GE(run0["footholds"].get<long>(), 4);
+  EXPECT_EQ(run0["max_touchdown_cost"].get<double>(), 0.0);
+
+  const auto bad = temp_dir("bench_bad");
+  const Result b = run("bench --set 'bench.courses=[{terrain: flat}]' --out " + bad.string());
+  EXPECT_EQ(b.code, 2);
+  EXPECT_EQ(count_lines(b.out), 1) << b.out;
+  EXPECT_NE(b.out.find("bench.courses[0]: needs terrain and duration"), std::string::npos)
+      << b.out;
+  EXPECT_FALSE(std::filesystem::exists(bad / "bench.json"));
+}
+
 // Plan only, the coupled planner on flat ground: plan.json says where the CMA-ES work went, the
 // parts add up, and every cycle ran at least one warm generation (λ = 64 evaluations,
 // config/coupled.yaml solver.lambda).

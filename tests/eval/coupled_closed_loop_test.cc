@@ -11,134 +11,61 @@
 #include <memory>
 #include <vector>
 
-#include "quadstep/eval/scenario.h"
-#include "quadstep/eval/touchdowns.h"
-#include "quadstep/planners/coupled/coupled_planner.h"
-#include "quadstep/sim/runner.h"
+#include "quadstep/eval/course_run.h"
 
 namespace quadstep {
 namespace {
 
-using eval::Scenario;
+using eval::CourseRun;
 using eval::ScenarioOptions;
 
-struct CourseRun {
-  bool fell = true;
-  std::string stop_reason;
-  bool planner_reached = false;
-  double x_end = 0, goal_x = 0, average_speed = 0, max_td_cost = 0;
-  double plan_median_ms = 0, plan_max_ms = 0;
-  // Horizontal distance of each executed touch-down from the planned foothold (the paper reports
-  // about 2 cm on HyQ), median and max, m.
-  double foothold_error_median = 0, foothold_error_max = 0;
-  std::vector<eval::Touchdown> touchdowns;  // executed (MuJoCo's first contacts)
-  // Executed CoM x at each touch-down (for the steady speed).
-  std::vector<double> com_x_at_td;
-  // The simulated CoM x every step, and the planner's committed touch-downs (their times mark
-  // the walking part of the run).
-  std::vector<std::pair<double, double>> com_x;
-  std::vector<planners::coupled::Touchdown> planned;
-  eval::RunMetrics metrics;
-};
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-// One closed-loop course: coupled planner + WBC to `goal_x` (default: the terrain's goal).
+// One closed-loop course: coupled planner + WBC to `goal_x` (default: the terrain's goal),
+// eval::run_course, with its figures printed.
 CourseRun run_course(const std::string& terrain, double duration,
                      std::optional<double> goal_x = std::nullopt,
                      const std::string& map = "exact") {
-  const Config cfg = Config::load_default();
   ScenarioOptions o;
   o.terrain = terrain;
-  o.controller = "wbc";
-  o.planner = "coupled";
   o.duration = duration;
   o.goal_x = goal_x;
   o.log = false;
   o.map = map;
-  Scenario sc(o, cfg);
-  // The scenario builds the planner's reference source; keep a handle for its reports.
-  const planners::coupled::CoupledReferenceSource* coupled = nullptr;
-  sc.set_source_wrapper([&](plan::ReferenceSource& s) -> plan::ReferenceSource& {
-    coupled = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
-    return s;
-  });
-  CourseRun out;
-  out.goal_x = goal_x.value_or(sc.terrain().goal().x());
-  eval::TouchdownDetector detector(sc.terrain());
-  std::vector<double> cycle_seconds;
-  const eval::ScenarioResult r = sc.run([&](const sim::StepSample& s) {
-    // The source lives inside run(): copy its reports while it does.
-    if (coupled && coupled->planner().cycle_seconds().size() != cycle_seconds.size()) {
-      cycle_seconds = coupled->planner().cycle_seconds();
-    }
-    if (coupled) out.planner_reached = coupled->planner().reached_goal();
-    if (coupled && coupled->planner().touchdowns().size() != out.planned.size())
-      out.planned = coupled->planner().touchdowns();
-    out.com_x.emplace_back(s.state.t, s.world.com_position().x());
-    // A touch-down: a foot's first contact after 0.1 s in the air (eval::TouchdownDetector).
-    if (detector.update(s.state.t, s.world)) out.com_x_at_td.push_back(s.world.com_position().x());
-  });
-  out.touchdowns = detector.touchdowns();
-  out.metrics = r.metrics;
-  out.fell = r.metrics.fell;
-  out.stop_reason = r.metrics.stop_reason;
-  out.x_end = sc.world().com_position().x();
-  out.average_speed = r.metrics.average_speed;
-  for (const auto& td : out.touchdowns) {
-    out.max_td_cost = std::max(out.max_td_cost, td.cost);
-    if (td.cost >= 0.8)
+  const CourseRun r = eval::run_course(o, Config::load_default());
+  for (const auto& td : r.touchdowns)
+    if (td.cost >= r.touchdown_limit)
       std::printf("  touch-down t=%.3f foot %d at (%.3f %.3f %.3f) cost %.2f\n", td.t, idx(td.foot),
                   td.pos.x(), td.pos.y(), td.pos.z(), td.cost);
-  }
-  // Foothold error: each executed touch-down against the planned foothold of the same foot whose
-  // planned touch-down time is nearest.
-  std::vector<double> errors;
-  for (const auto& td : out.touchdowns) {
-    double best_dt = 1e9, err = 0;
-    for (const auto& p : out.planned)
-      if (p.foot == td.foot && std::abs(p.t - td.t) < best_dt) {
-        best_dt = std::abs(p.t - td.t);
-        err = (p.pos.head<2>() - td.pos.head<2>()).norm();
-      }
-    if (best_dt < 0.5) errors.push_back(err);
-  }
-  out.foothold_error_median = median(errors);
-  for (double e : errors) out.foothold_error_max = std::max(out.foothold_error_max, e);
-  out.plan_median_ms = 1e3 * median(cycle_seconds);
-  for (double s : cycle_seconds) out.plan_max_ms = std::max(out.plan_max_ms, 1e3 * s);
+  const auto [err_median, err_max] = r.foothold_error();
+  const eval::RunMetrics& m = r.result.metrics;
   std::printf(
       "%-16s fell=%d (%s) planner_reached=%d x_end=%.3f goal=%.2f footholds=%zu avg_speed=%.3f "
       "m/s max_td_cost=%.3f foothold error median %.1f max %.1f cm plan median %.1f ms max %.1f ms "
       "sim %.1f s wall %.1f s\n",
-      terrain.c_str(), out.fell, out.stop_reason.c_str(), out.planner_reached, out.x_end,
-      out.goal_x, out.touchdowns.size(), out.average_speed, out.max_td_cost,
-      100 * out.foothold_error_median, 100 * out.foothold_error_max, out.plan_median_ms,
-      out.plan_max_ms, r.metrics.sim_time, r.metrics.wall_time);
-  return out;
+      terrain.c_str(), m.fell, m.stop_reason.c_str(), r.planner_reached, r.x_end, r.goal_x,
+      r.touchdowns.size(), m.average_speed, r.max_touchdown_cost(), 100 * err_median,
+      100 * err_max, r.plan_median_ms(), r.plan_max_ms(), m.sim_time, m.wall_time);
+  return r;
 }
 
 // The bar of every course: at the goal (within 10 cm), standing, no touch-down on an edge or in
 // a gap (the exact terrain cost at every executed first contact below the 0.8 boundary).
 void expect_course(const CourseRun& r, const std::string& name) {
-  EXPECT_FALSE(r.fell) << name << ": " << r.stop_reason;
+  const eval::RunMetrics& m = r.result.metrics;
+  EXPECT_FALSE(m.fell) << name << ": " << m.stop_reason;
   EXPECT_TRUE(r.planner_reached) << name;
   EXPECT_GT(r.x_end, r.goal_x - 0.1) << name;
-  EXPECT_LT(r.max_td_cost, 0.8) << name;
+  EXPECT_LT(r.max_touchdown_cost(), 0.8) << name;
   EXPECT_GT(r.touchdowns.size(), 4u) << name;
-  EXPECT_EQ(r.metrics.controller_failures, 0) << name;
+  EXPECT_EQ(m.controller_failures, 0) << name;
+  const auto [err_median, err_max] = r.foothold_error();
   ::testing::Test::RecordProperty(name + "_footholds", std::to_string(r.touchdowns.size()));
-  ::testing::Test::RecordProperty(name + "_average_speed_mps", std::to_string(r.average_speed));
-  ::testing::Test::RecordProperty(name + "_max_touchdown_cost", std::to_string(r.max_td_cost));
-  ::testing::Test::RecordProperty(name + "_plan_median_ms", std::to_string(r.plan_median_ms));
-  ::testing::Test::RecordProperty(name + "_foothold_error_median_m",
-                                  std::to_string(r.foothold_error_median));
-  ::testing::Test::RecordProperty(name + "_foothold_error_max_m",
-                                  std::to_string(r.foothold_error_max));
-  ::testing::Test::RecordProperty(name + "_plan_max_ms", std::to_string(r.plan_max_ms));
+  ::testing::Test::RecordProperty(name + "_average_speed_mps", std::to_string(m.average_speed));
+  ::testing::Test::RecordProperty(name + "_max_touchdown_cost",
+                                  std::to_string(r.max_touchdown_cost()));
+  ::testing::Test::RecordProperty(name + "_plan_median_ms", std::to_string(r.plan_median_ms()));
+  ::testing::Test::RecordProperty(name + "_foothold_error_median_m", std::to_string(err_median));
+  ::testing::Test::RecordProperty(name + "_foothold_error_max_m", std::to_string(err_max));
+  ::testing::Test::RecordProperty(name + "_plan_max_ms", std::to_string(r.plan_max_ms()));
 }
 
 // Flat ground: the commanded 10 cm/s ± 10 %, measured on the simulated CoM over the walking part
@@ -149,12 +76,7 @@ TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
   ASSERT_GT(r.planned.size(), 10u);
   // The walking part: from the 4th planned touch-down to the 4th last (as the plan-only test),
   // speed of the simulated CoM over it.
-  const double ta = r.planned[3].t, tb = r.planned[r.planned.size() - 4].t;
-  auto com_at = [&](double t) {
-    const auto it = std::lower_bound(r.com_x.begin(), r.com_x.end(), std::make_pair(t, -1e9));
-    return it == r.com_x.end() ? r.com_x.back().second : it->second;
-  };
-  const double v = (com_at(tb) - com_at(ta)) / (tb - ta);
+  const double v = r.steady_speed();
   std::printf("flat steady speed %.4f m/s\n", v);
   EXPECT_NEAR(v, 0.1, 0.01);
   RecordProperty("flat_steady_speed_mps", std::to_string(v));

@@ -1,0 +1,20 @@
+# `quadstep bench` (src/apps/commands.cc, eval::run_course): the closed-loop suite of the coupled
+# planner and the whole-body controller, every course at every solver seed, with the bar of
+# tests/eval/coupled_closed_loop_test.cc. The closed-loop tests run one seed each; the suite is
+# the long run that does not belong in `make test` (about 2-5 s of wall time per course here).
+
+# Solver seeds (coupled.solver.seed) of every course. Ours: the seeds the closing notes report.
+seeds: [1, 2, 3]
+# Bar: the CoM within this of the goal line at the end, m (ours, the tests' bar; the planner
+# stops within coupled.horizon.goal_tolerance, 0.05 m). The other parts of the bar: no fall, the
+# planner at its goal, every executed touch-down below the terrain boundary
+# (coupled.cost.terrain_constraint.threshold, 0.8), no controller failure.
+goal_margin: 0.1
+# Courses: a built-in terrain (or a YAML file), the simulated time allowed, s, and the goal x, m
+# (default: the terrain's). Ours: the closed-loop tests' courses and durations.
+courses:
+  - {terrain: flat, duration: 40}
+  - {terrain: gap25, duration: 40}
+  - {terrain: stepping_stones, duration: 40}
+  - {terrain: pallet, duration: 45}
+  - {terrain: stairs, duration: 40, goal: 2.24}  # to the middle of the 0.42 m top (x 1.76-2.72)

@@ -1,0 +1,42 @@
+#pragma once
+// One closed-loop course of the coupled planner (Sec. IV) and the whole-body controller, measured
+// the way the closed-loop tests, the demo and `quadstep bench` count it: the executed touch-downs
+// (eval::TouchdownDetector, costed on the exact terrain), the planner's own touch-downs and cycle
+// times, the CoM's path, and the bar of a crossing.
+#include <utility>
+#include <vector>
+
+#include "quadstep/core/config.h"
+#include "quadstep/eval/scenario.h"
+#include "quadstep/eval/touchdowns.h"
+
+namespace quadstep::eval {
+
+struct CourseRun {
+  ScenarioResult result;           // metrics (fell, speeds, controller failures), log
+  double goal_x = 0, x_end = 0;    // goal line and the CoM's x at the end, m
+  bool planner_reached = false;    // the planner stopped at its goal
+  std::vector<Touchdown> touchdowns;  // executed, exact terrain cost
+  std::vector<Touchdown> planned;     // the planner's, cost on the map it planned on
+  std::vector<double> cycle_seconds;  // the planner's optimization times
+  std::vector<std::pair<double, double>> com_x;  // (t, CoM x) at every physics step
+  double touchdown_limit = 0.8;  // the terrain boundary (coupled.cost.terrain_constraint)
+
+  double max_touchdown_cost() const;
+  double plan_median_ms() const;
+  double plan_max_ms() const;
+  // Speed of the CoM from the 4th planned touch-down to the 4th last (no launch, no stop), m/s;
+  // 0 with fewer than 9 planned touch-downs.
+  double steady_speed() const;
+  // Horizontal distance of each executed touch-down from the planned foothold of the same foot
+  // whose planned time is nearest (within 0.5 s), median and max, m (the paper: about 2 cm).
+  std::pair<double, double> foothold_error() const;
+  // The bar of a course: no fall, the planner at its goal, the CoM within `goal_margin` of the
+  // goal line, every executed touch-down below the terrain boundary, no controller failure.
+  bool crossed(double goal_margin) const;
+};
+
+// Runs `options` with the coupled planner and the WBC (whatever its planner and controller say).
+CourseRun run_course(ScenarioOptions options, const Config& config);
+
+}  // namespace quadstep::eval

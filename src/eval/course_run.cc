@@ -1,0 +1,93 @@
+#include "quadstep/eval/course_run.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "quadstep/planners/coupled/coupled_planner.h"
+
+namespace quadstep::eval {
+
+double CourseRun::max_touchdown_cost() const {
+  double m = 0.0;
+  for (const Touchdown& td : touchdowns) m = std::max(m, td.cost);
+  return m;
+}
+
+double CourseRun::plan_median_ms() const {
+  if (cycle_seconds.empty()) return 0.0;
+  std::vector<double> s = cycle_seconds;
+  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+  return 1e3 * s[s.size() / 2];
+}
+
+double CourseRun::plan_max_ms() const {
+  return cycle_seconds.empty() ? 0.0
+                               : 1e3 * *std::max_element(cycle_seconds.begin(), cycle_seconds.end());
+}
+
+double CourseRun::steady_speed() const {
+  if (planned.size() < 9 || com_x.empty()) return 0.0;
+  const double ta = planned[3].t, tb = planned[planned.size() - 4].t;
+  auto at = [&](double t) {
+    const auto it = std::lower_bound(com_x.begin(), com_x.end(), std::make_pair(t, -1e9));
+    return it == com_x.end() ? com_x.back().second : it->second;
+  };
+  return tb > ta ? (at(tb) - at(ta)) / (tb - ta) : 0.0;
+}
+
+std::pair<double, double> CourseRun::foothold_error() const {
+  std::vector<double> errors;
+  for (const Touchdown& td : touchdowns) {
+    double best_dt = 1e9, err = 0;
+    for (const Touchdown& p : planned)
+      if (p.foot == td.foot && std::abs(p.t - td.t) < best_dt) {
+        best_dt = std::abs(p.t - td.t);
+        err = (p.pos.head<2>() - td.pos.head<2>()).norm();
+      }
+    if (best_dt < 0.5) errors.push_back(err);
+  }
+  if (errors.empty()) return {0.0, 0.0};
+  std::sort(errors.begin(), errors.end());
+  return {errors[errors.size() / 2], errors.back()};
+}
+
+bool CourseRun::crossed(double goal_margin) const {
+  const RunMetrics& m = result.metrics;
+  return !m.fell && planner_reached && x_end > goal_x - goal_margin &&
+         max_touchdown_cost() < touchdown_limit && m.controller_failures == 0;
+}
+
+CourseRun run_course(ScenarioOptions options, const Config& config) {
+  options.controller = "wbc";
+  options.planner = "coupled";
+  Scenario sc(options, config);
+  // The scenario builds the planner's reference source; keep a handle for its reports.
+  const planners::coupled::CoupledReferenceSource* coupled = nullptr;
+  sc.set_source_wrapper([&](plan::ReferenceSource& s) -> plan::ReferenceSource& {
+    coupled = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
+    return s;
+  });
+  CourseRun out;
+  out.goal_x = options.goal_x.value_or(sc.terrain().goal().x());
+  out.touchdown_limit = config.get<double>("coupled.cost.terrain_constraint.threshold");
+  TouchdownDetector detector(sc.terrain());
+  out.result = sc.run([&](const sim::StepSample& s) {
+    // The source lives inside run(): copy its reports while it does.
+    if (coupled) {
+      const auto& rp = coupled->planner();
+      out.planner_reached = rp.reached_goal();
+      if (rp.cycle_seconds().size() != out.cycle_seconds.size())
+        out.cycle_seconds = rp.cycle_seconds();
+      if (rp.touchdowns().size() != out.planned.size()) out.planned = rp.touchdowns();
+    }
+    out.com_x.emplace_back(s.state.t, s.world.com_position().x());
+    detector.update(s.state.t, s.world);
+  });
+  out.touchdowns = detector.touchdowns();
+  out.x_end = sc.world().com_position().x();
+  out.result.metrics.touchdowns = static_cast<long>(out.touchdowns.size());
+  out.result.metrics.max_touchdown_cost = out.max_touchdown_cost();
+  return out;
+}
+
+}  // namespace quadstep::eval
