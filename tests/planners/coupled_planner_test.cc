@@ -220,7 +220,7 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
 // The caller/worker handoff of evaluate_batch, as often as it can happen: generations of two
 // columns for 3 s of wall time, every cost against the serial one. With std::atomic::wait and
 // notify_one (GCC 12's libstdc++) this hung, both threads asleep, after 1.2·10^5-2.2·10^6
-// generations of 2, 4 or 64 columns in 20 s runs (a plan-only suite hung in 2 of ~60 courses);
+// generations of 2, 4 or 64 columns in 20 s runs (a plan-only suite hung in 2 of 117 runs);
 // the raw futex ran 3.3·10^6 generations of 2 columns in 20 s without one. A watchdog ends the
 // test if no generation completes for 10 s (the futex timeouts should make that impossible).
 // A weak detector: against the old handoff, 3 runs of this 3 s test (1.3·10^6 generations) did
