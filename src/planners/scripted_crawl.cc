@@ -207,12 +207,6 @@ plan::MotionPlan ScriptedCrawl::plan(const CrawlStart& start, double goal_x,
   auto centroid = [](const FootArray<Vec3>& f) -> Vec2 {
     return 0.25 * (f[0] + f[1] + f[2] + f[3]).head<2>();
   };
-  // CoM waypoint: xy chosen by the caller, z on the terrain under it, roll/pitch of the plane
-  // through the feet, yaw held.
-  auto waypoint = [&](double t, const Vec2& xy, const FootArray<Vec3>& feet) {
-    const Vec2 rp = support_plane_roll_pitch(feet, yaw);
-    return Waypoint{t, Vec3(xy.x(), xy.y(), ground(xy) + P.body_height), Vec3(rp[0], rp[1], yaw)};
-  };
   auto final_foothold = [&](Foot f) -> Vec2 {
     return Vec2(goal_x, y0) + heading * P.nominal_stance[idx(f)];
   };

@@ -28,7 +28,10 @@ std::string assemble_scene(const std::string& robot, const terrain::TerrainSpec&
   // Terrain geoms go first in the worldbody, assets into the robot's <asset> (or a new one).
   const size_t wb = xml.find("<worldbody>");
   if (wb == std::string::npos) throw InputError("robot MJCF: no <worldbody> to add terrain to");
-  xml.insert(wb + std::string("<worldbody>").size(), "\n" + terrain.mjcf_worldbody() + "\n");
+  std::string geoms = "\n";  // (appended: `"\n" + std::string` trips GCC 12's false -Wrestrict)
+  geoms += terrain.mjcf_worldbody();
+  geoms += '\n';
+  xml.insert(wb + std::string("<worldbody>").size(), geoms);
   const std::string assets = terrain.mjcf_assets();
   if (!assets.empty()) {
     const size_t as = xml.find("</asset>");

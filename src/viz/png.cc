@@ -3,7 +3,6 @@
 // libstb.so exports the implementations of both headers: include the declarations only.
 #include <stb/stb_image.h>
 #include <stb/stb_image_write.h>
-#include <unistd.h>
 
 #include <stdexcept>
 #include <system_error>
@@ -33,9 +32,7 @@ std::string encode_png(const Image& img) {
 void write_png(const std::filesystem::path& path, const Image& img) {
   const std::string bytes = encode_png(img);
   // The temporary name write_file_atomic uses: removed again if the write or rename fails.
-  const std::filesystem::path tmp =
-      path.parent_path() /
-      (std::string(".") + path.filename().string() + ".tmp" + std::to_string(getpid()));
+  const std::filesystem::path tmp = temporary_name(path);
   std::error_code ec;
   try {
     write_file_atomic(path, bytes);
