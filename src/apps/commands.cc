@@ -141,8 +141,7 @@ void add_run(CLI::App& app) {
     });
     eval::RunMetrics metrics = r.metrics;
     metrics.touchdowns = static_cast<long>(touchdowns.touchdowns().size());
-    for (const auto& td : touchdowns.touchdowns())
-      metrics.max_touchdown_cost = std::max(metrics.max_touchdown_cost, td.cost);
+    metrics.max_touchdown_cost = touchdowns.max_cost();
     eval::write_run_outputs(out_dir, metrics, r.csv);
     print_metrics_line(metrics);
     if (metrics.touchdowns > 0)

@@ -7,12 +7,6 @@
 
 namespace quadstep::eval {
 
-double CourseRun::max_touchdown_cost() const {
-  double m = 0.0;
-  for (const Touchdown& td : touchdowns) m = std::max(m, td.cost);
-  return m;
-}
-
 double CourseRun::plan_median_ms() const {
   if (cycle_seconds.empty()) return 0.0;
   std::vector<double> s = cycle_seconds;
@@ -71,6 +65,8 @@ CourseRun run_course(ScenarioOptions options, const Config& config) {
   out.goal_x = options.goal_x.value_or(sc.terrain().goal().x());
   out.touchdown_limit = config.get<double>("coupled.cost.terrain_constraint.threshold");
   TouchdownDetector detector(sc.terrain());
+  // One CoM sample per physics step: sized once, not grown inside the loop.
+  out.com_x.reserve(static_cast<std::size_t>(options.duration / sc.world().timestep()) + 16);
   out.result = sc.run([&](const sim::StepSample& s) {
     // The source lives inside run(): copy its reports while it does.
     if (coupled) {
@@ -84,6 +80,7 @@ CourseRun run_course(ScenarioOptions options, const Config& config) {
     detector.update(s.state.t, s.world);
   });
   out.touchdowns = detector.touchdowns();
+  out.max_cost = detector.max_cost();
   out.x_end = sc.world().com_position().x();
   out.result.metrics.touchdowns = static_cast<long>(out.touchdowns.size());
   out.result.metrics.max_touchdown_cost = out.max_touchdown_cost();

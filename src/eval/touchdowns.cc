@@ -1,5 +1,7 @@
 #include "quadstep/eval/touchdowns.h"
 
+#include <algorithm>
+
 namespace quadstep::eval {
 
 bool TouchdownDetector::update(double t, const sim::World& world) {
@@ -16,6 +18,12 @@ bool TouchdownDetector::update(double t, const sim::World& world) {
     was_down_[i] = down;
   }
   return any;
+}
+
+double TouchdownDetector::max_cost() const {
+  double m = 0.0;
+  for (const Touchdown& td : touchdowns_) m = std::max(m, td.cost);
+  return m;
 }
 
 }  // namespace quadstep::eval

@@ -21,8 +21,9 @@ struct CourseRun {
   std::vector<double> cycle_seconds;  // the planner's optimization times
   std::vector<std::pair<double, double>> com_x;  // (t, CoM x) at every physics step
   double touchdown_limit = 0.8;  // the terrain boundary (coupled.cost.terrain_constraint)
+  double max_cost = 0;           // highest executed touch-down cost
 
-  double max_touchdown_cost() const;
+  double max_touchdown_cost() const { return max_cost; }
   double plan_median_ms() const;
   double plan_max_ms() const;
   // Speed of the CoM from the 4th planned touch-down to the 4th last (no launch, no stop), m/s;

@@ -25,6 +25,8 @@ class TouchdownDetector {
   // touchdowns()).
   bool update(double t, const sim::World& world);
   const std::vector<Touchdown>& touchdowns() const { return touchdowns_; }
+  // The highest terrain cost among them (0 without any).
+  double max_cost() const;
 
  private:
   const terrain::TerrainModel& terrain_;
