@@ -114,6 +114,17 @@ terrain:
       # its edges being exact.
       height: 0.10
       window: 0.08
+      # Shadows (ours): a cell within shadow_window [m] of an unknown cell whose column a sensor
+      # ray crossed at least shadow_depth [m] below the cell (the top of the crossed voxel) gets
+      # the maximum cost too: the ground there is lower, and the edge hides it. Measured, closed
+      # loop on the sensed stepping stones: without it the feet were planned 4-5 cm from the goal
+      # platform's far edge and the start platform's sides (the planner's 4 cm unknown margin
+      # the only price there; the exact edge bands are 6 cm), one touch-down at 1.0. Window 0.06
+      # as the exact terrain's drop window (a shadow starts at its edge); 0.08 widened gap25's
+      # bands and the sensed gap25 held before the gap at 2 of 3 seeds. Depth 0.01: half a
+      # voxel; a ray never passes below a surface it would have hit.
+      shadow_window: 0.06
+      shadow_depth: 0.01
 
 loop:
   # The map in the closed loop (include/quadstep/mapping/terrain_pipeline.h, src/eval/scenario.cc).

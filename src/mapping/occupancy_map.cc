@@ -179,8 +179,8 @@ void OccupancyMap::apply(Column& c, Voxel& v, bool hit, int kx, int ky) {
 void OccupancyMap::insert(const PointCloud& cloud) {
   stats_ = InsertStats{};
   stats_.points = static_cast<int>(cloud.points.size());
-  // Grow first, so column pointers stay valid for the whole scan (worst case: every point opens
-  // a column).
+  // Grow first, so column pointers stay valid for the hit pass (worst case: every point opens a
+  // column). The clearing pass opens columns for the space it crosses and grows as it goes.
   if (2 * (size_ + cloud.points.size()) > slots_.size()) grow(2 * (size_ + cloud.points.size()));
   if (++stamp_ == 0) stamp_ = 1;  // stamp 0 means "never"
   hits_.clear();
@@ -209,13 +209,15 @@ void OccupancyMap::insert(const PointCloud& cloud) {
     ++v->n;
     if (v->hit_stamp != stamp_) {
       v->hit_stamp = stamp_;
-      hits_.push_back({c, static_cast<int16_t>(kz)});
+      hits_.push_back({c->key, static_cast<int16_t>(kz)});
     }
   }
   stats_.hit_voxels = static_cast<int>(hits_.size());
 
   // 2. Clearing near the surface: the last clear_distance of the ray, stopping surface_margin
-  // (vertically) above the hit; only occupied voxels not hit in this scan get a miss.
+  // (vertically) above the hit; only occupied voxels not hit in this scan get a miss. Every
+  // column crossed records the lowest voxel crossed (pass_kz); a column without an occupied
+  // voxel reports it as a change when it goes lower.
   if (p_.clear_distance > 0) {
     for (const Vec3& pt : cloud.points) {
       const Vec3 ray = pt - cloud.origin;
@@ -239,27 +241,37 @@ void OccupancyMap::insert(const PointCloud& cloud) {
         if (key != ckey) {
           ckey = key;
           c = find(key);
+          if (c == nullptr) {
+            if (2 * (size_ + 1) > slots_.size()) grow(2 * slots_.size());
+            c = find_or_insert(key);
+          }
         }
-        if (c == nullptr) continue;
-        Voxel* v = voxel_of(*c, k[2] - kKeyOffset, false);
+        const int kz = k[2] - kKeyOffset;
+        if (kz < c->pass_kz) {
+          c->pass_kz = static_cast<int16_t>(kz);
+          if (c->top() == nullptr) mark_changed(*c);
+        }
+        Voxel* v = voxel_of(*c, kz, false);
         if (v == nullptr || !v->occupied || v->hit_stamp == stamp_ || v->free_stamp == stamp_)
           continue;
         v->free_stamp = stamp_;
-        frees_.push_back({c, v->kz});
+        frees_.push_back({c->key, v->kz});
       }
     }
   }
 
   // 3. OctoMap updates (lazy), mirrored into the index.
   for (const Ref& r : hits_) {
-    Voxel* v = voxel_of(*r.col, r.kz, false);
-    if (v != nullptr) apply(*r.col, *v, true, column_ix(r.col->key), column_iy(r.col->key));
+    Column* c = find(r.key);
+    Voxel* v = voxel_of(*c, r.kz, false);
+    if (v != nullptr) apply(*c, *v, true, column_ix(r.key), column_iy(r.key));
   }
   for (const Ref& r : frees_) {
-    Voxel* v = voxel_of(*r.col, r.kz, false);
+    Column* c = find(r.key);
+    Voxel* v = voxel_of(*c, r.kz, false);
     if (v == nullptr) continue;
     ++stats_.freed_updates;
-    apply(*r.col, *v, false, column_ix(r.col->key), column_iy(r.col->key));
+    apply(*c, *v, false, column_ix(r.key), column_iy(r.key));
   }
   inner_stale_ = true;
 }

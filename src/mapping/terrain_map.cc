@@ -59,6 +59,8 @@ TerrainMapParams TerrainMapParams::from_config(const Config& cfg) {
   c.w_curvature = cfg.get<double>(f + "curvature.weight");
   c.drop_height = cfg.get_positive(f + "drop.height");
   c.drop_window = cfg.get<double>(f + "drop.window");
+  c.shadow_window = cfg.get<double>(f + "drop.shadow_window");
+  c.shadow_depth = cfg.get<double>(f + "drop.shadow_depth");
   const std::string file = cfg.file_of(s + "resolution");
   for (const auto* fp : {&c.height_deviation.cost, &c.slope, &c.curvature})
     if (!(fp->flat >= 0 && fp->max > fp->flat))
@@ -71,6 +73,9 @@ TerrainMapParams TerrainMapParams::from_config(const Config& cfg) {
   if (p.behind < 0 || p.behind > p.length)
     throw_input_error(file, 0, s + "behind", "must lie in [0, length]");
   if (c.drop_window < 0) throw_input_error(file, 0, f + "drop.window", "must be >= 0");
+  if (!(c.shadow_window >= 0 && c.shadow_window <= c.drop_window))
+    throw_input_error(file, 0, f + "drop.shadow_window", "must lie in [0, drop.window]");
+  if (!(c.shadow_depth >= 0)) throw_input_error(file, 0, f + "drop.shadow_depth", "must be >= 0");
   return p;
 }
 
@@ -86,6 +91,7 @@ TerrainMap::TerrainMap(const TerrainMapParams& p)
   hd_step_ = std::max(1, static_cast<int>(std::lround(hd.resolution / res_)));
   hd_radius_ = static_cast<int>(std::lround(hd.window_half / res_)) / hd_step_ * hd_step_;
   drop_radius_ = static_cast<int>(std::lround(p_.cost.drop_window / res_));
+  shadow_radius_ = static_cast<int>(std::lround(p_.cost.shadow_window / res_));
   for (auto* v : {&dirty_, &pending_, &stage_a_, &stage_b_}) v->reserve(n);
   mark_a_.assign(n, 0);
   mark_b_.assign(n, 0);
@@ -97,6 +103,7 @@ TerrainMap::TerrainMap(const TerrainMapParams& p)
 void TerrainMap::clear_cell(size_t s) {
   for (auto& l : layers_) l[s] = kNaN;
   cells_[s].count = 0;
+  cells_[s].pass_kz = OccupancyMap::kNoPass;
 }
 
 Eigen::Vector2i TerrainMap::move_to(double x, double y) {
@@ -157,8 +164,10 @@ Eigen::Vector2i TerrainMap::shift_to(int nox, int noy) {
 void TerrainMap::load_column(const OccupancyMap& map, int ix, int iy) {
   CellVoxels& c = cells_[storage(ix, iy)];
   c.count = 0;
+  c.pass_kz = OccupancyMap::kNoPass;
   const OccupancyMap::Column* col = map.column(ix, iy);
   if (col == nullptr) return;
+  c.pass_kz = col->pass_kz;
   for (int i = 0; i < col->count && c.count < kCellVoxels; ++i) {
     const OccupancyMap::Voxel& v = col->v[i];
     if (!v.occupied) continue;
@@ -249,9 +258,13 @@ void TerrainMap::compute_cost(int ix, int iy) {
     return;
   }
   const auto& cp = p_.cost;
-  // Height-deviation window (Table I feature) and the drop test in one pass.
+  // Height-deviation window (Table I feature), the drop and the shadow tests in one pass. A
+  // shadow: an unknown column crossed by a ray at least shadow_depth below h (the top of the
+  // crossed voxel, the highest point the ray may have passed at).
   window_.clear();
   float lo = h, hi = h;
+  bool shadow = false;
+  const float shadow_top = h - static_cast<float>(cp.shadow_depth);
   const int r = std::max(hd_radius_, drop_radius_);
   for (int dy = -r; dy <= r; ++dy) {
     const int y = iy + dy;
@@ -260,7 +273,13 @@ void TerrainMap::compute_cost(int ix, int iy) {
       const int x = ix + dx;
       if (x < ox_ || x >= ox_ + nx_) continue;
       const float v = get(Layer::kHeight, storage(x, y));
-      if (!std::isfinite(v)) continue;
+      if (!std::isfinite(v)) {
+        const int16_t pass = cells_[storage(x, y)].pass_kz;
+        if (pass != OccupancyMap::kNoPass && std::abs(dx) <= shadow_radius_ &&
+            std::abs(dy) <= shadow_radius_ && static_cast<float>((pass + 1) * res_) <= shadow_top)
+          shadow = true;
+        continue;
+      }
       if (std::abs(dx) <= drop_radius_ && std::abs(dy) <= drop_radius_) {
         lo = std::min(lo, v);
         hi = std::max(hi, v);
@@ -279,7 +298,7 @@ void TerrainMap::compute_cost(int ix, int iy) {
                  cp.w_slope * t_slope / cp.slope.max_cost +
                  cp.w_curvature * t_curv / cp.curvature.max_cost;
   const bool forbidden = h < cp.height_deviation.min_allowed_height || hi - h > cp.drop_height ||
-                         h - lo > cp.drop_height;
+                         h - lo > cp.drop_height || shadow;
   if (forbidden) total = 1.0;
   ref(Layer::kHeightDeviation, s) = static_cast<float>(dev);
   ref(Layer::kCostHeightDeviation, s) = static_cast<float>(t_hd);
@@ -341,7 +360,7 @@ void TerrainMap::update(OccupancyMap& map) {
     if (!mark_pending_[s]) continue;
     mark_pending_[s] = 0;
     load_column(map, c.x(), c.y());
-    if (cells_[s].count > 0) dirty_.push_back(c);
+    if (cells_[s].count > 0 || cells_[s].pass_kz != OccupancyMap::kNoPass) dirty_.push_back(c);
   }
   pending_.clear();
   for (uint32_t key : map.changed_columns()) {

@@ -101,21 +101,23 @@ TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 4
 // The sensed bands at the gap are wider than the exact ones (drop window 0.08 against 0.06: the
 // near edge hides a strip), so the step across is longer. It needs the floor patch under the
 // trunk's front (mapping.loop.start_floor_ahead): without it nothing was cheap from x 0.38 to
-// 0.52 and it crossed at 1 of solver seeds 1-3. With it, seeds 1-3 all cross: highest exact
-// touch-down cost 0.001 / 0.142 / 0.164, 22 / 25 / 52 footholds (seed 3 shuffles before the
-// goal and needs 60 s).
+// 0.52 and it crossed at 1 of solver seeds 1-3. With it, seeds 1-3 all crossed. The shadow rule
+// (below) gives the near edge the exact 6 cm band where the unknown margin gave 4 cm, so the step
+// is 2 cm longer again: at seeds 1-5 it crosses at 1, 4, 5 (48 / 24 / 25 footholds, highest
+// touch-down 0.000 / 0.000 / 0.036) and holds before the gap at 2 and 3 (CoM x 0.29 / 0.27, no
+// fall); without the rule it crossed at 1, 2, 3, 5 and held at 4 (CoM x 0.27).
 TEST(CoupledClosedLoop, CrossesTheTwentyFiveCentimetreGapOnTheSensedMap) {
   expect_course(run_course("gap25", 40.0, std::nullopt, "sensed"), "gap25_sensed");
 }
 
-// The stepping stones on the sensed map, as above.
-// NOT MET (disabled, the bar is unchanged): it crosses at every seed measured, but not with every
-// touch-down below the boundary. At solver seed 1 it passes (CoM x 2.13, 30 footholds, highest
-// touch-down 0.76), at seed 3 too (0.67), at seed 2 one touch-down costs 1.0 on the exact terrain
-// where the sensed map priced it cheap (the sensed edge bands are narrower than the exact ones
-// where the lower side is hidden from the sensor). An earlier build: LH at (0.970, 0.181) on the
-// first stone's rim and RF at (2.488, -0.229), 4 cm from the goal platform's far edge.
-TEST(CoupledClosedLoop, DISABLED_CrossesTheSteppingStonesOnTheSensedMap) {
+// The stepping stones on the sensed map, as above. The lower side of the stones' far edges and
+// of the platforms' sides is hidden from the sensor by the edge itself; the map prices those
+// edges from the rays that crossed the hidden columns (mapping.terrain.features.drop.shadow_*).
+// Without that the sensed bands there were 2 cm narrower than the exact ones, and at solver seeds
+// 1-5 the highest touch-downs cost 0.76 / 1.00 / 0.67 / 0.50 / 0.75 (seed 2: RF 4.7 cm from the
+// goal platform's far edge); with it 0.21 / 0.00 / 0.25 / 0.17 / 0.46, all five across
+// (`quadstep bench --map sensed --course stepping_stones --seeds 1,2,3,4,5`).
+TEST(CoupledClosedLoop, CrossesTheSteppingStonesOnTheSensedMap) {
   expect_course(run_course("stepping_stones", 45.0, std::nullopt, "sensed"),
                 "stepping_stones_sensed");
 }

@@ -45,7 +45,9 @@ TEST(MappingConfig, FileMatchesTheDefaults) {
 TEST(MappingConfig, BadValuesAreInputErrors) {
   for (const char* set :
        {"mapping.sensor.width=0", "mapping.sensor.min_range=2.0", "mapping.occupancy.prob_hit=0.3",
-        "mapping.terrain.pca_radius=0", "mapping.terrain.features.slope.max_deg=0.5"}) {
+        "mapping.terrain.pca_radius=0", "mapping.terrain.features.slope.max_deg=0.5",
+        "mapping.terrain.features.drop.shadow_window=0.1",
+        "mapping.terrain.features.drop.shadow_depth=-0.01"}) {
     Config cfg = Config::load_default();
     cfg.set(set);
     EXPECT_THROW(

@@ -127,6 +127,49 @@ TEST(TerrainMap, GapsAndTheirEdgesCostTheMaximum) {
   }
 }
 
+// Shadows: scanned from the start, the floor beside the start platform and beyond the stepping
+// stones' far edges is hidden by the edges themselves, so no known low cell prices those edges.
+// Within kPlanningRange of the base (two cycles of footholds ahead), a cell the exact terrain
+// forbids (cost at least the planner's 0.8 boundary) must not look cheap on the sensed map: rays
+// that crossed the hidden columns below the surface next to them say the ground there is lower.
+// Without the shadow rule (window 0) such cells are counted, so the test can fail. (Farther out,
+// at 1.3-1.8 m, single sweeps still leave cheap cells at the goal platform's edges.)
+constexpr double kPlanningRange = 1.2;
+int cheap_edge_cells(const TerrainSpec& t, double shadow_window) {
+  TerrainMapParams p = testing::terrain_params(t);
+  p.cost.shadow_window = shadow_window;
+  Mapper mp(t);
+  mp.map = TerrainMap(p);
+  mp.map.move_to(mp.base.position.x(), mp.base.position.y());
+  mp.scan(kSweepScans);
+  const TerrainMap& m = mp.map;
+  int cheap = 0, edge = 0;
+  for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
+    for (int ix = m.origin_ix(); ix < m.origin_ix() + m.nx(); ++ix) {
+      const Vec2 c = m.cell_center(ix, iy);
+      const float cost = m.at(Layer::kCost, ix, iy);
+      if (!std::isfinite(cost) || t.cost(c.x(), c.y()) < 0.8) continue;
+      if ((c - mp.base.position.head<2>()).norm() > kPlanningRange) continue;
+      ++edge;
+      if (cost < 0.8) {
+        ++cheap;
+        if (shadow_window > 0)
+          std::printf("  cheap edge cell (%.2f, %.2f): sensed %.2f, exact %.2f\n", c.x(), c.y(),
+                      cost, t.cost(c.x(), c.y()));
+      }
+    }
+  std::printf("%s, shadow window %.2f: %d of %d known cells the exact terrain forbids look cheap\n",
+              t.name().c_str(), shadow_window, cheap, edge);
+  return cheap;
+}
+
+TEST(TerrainMap, ShadowedEdgesCostTheMaximum) {
+  const TerrainSpec t = TerrainSpec::load("stepping_stones");
+  const double window = TerrainMapParams{}.cost.shadow_window;
+  EXPECT_GT(cheap_edge_cells(t, 0.0), 0);
+  EXPECT_EQ(cheap_edge_cells(t, window), 0);
+}
+
 TEST(TerrainMap, StairEdgesCostMoreThanTreads) {
   const TerrainSpec t = TerrainSpec::load("stairs");
   Mapper mp(t);

@@ -14,7 +14,8 @@
 //  2. clearing: only the last `clear_distance` of each ray before its hit is traversed
 //     (OcTree::computeRayKeys), stopping `surface_margin` above the hit so grazing rays do not
 //     erode the surface they end on, and only voxels that are currently occupied get an OctoMap
-//     miss (unknown space is not carved: nothing downstream reads free voxels);
+//     miss (unknown space is not carved into OctoMap); each column keeps the lowest voxel such a
+//     ray crossed (Column::pass_kz), which the terrain map reads as observed empty space;
 //  3. occupied wins over free within one scan (as in insertPointCloud);
 //  4. lazy evaluation: updateNode(..., lazy_eval = true); inner nodes are brought up to date only
 //     when tree() is asked for (a whole-tree pass).
@@ -66,9 +67,14 @@ class OccupancyMap {
     uint8_t count = 0;
     uint8_t changed = 0;
     Voxel v[kMaxVoxelsPerColumn];  // sorted by kz, highest first
+    // Lowest voxel (z key) a clearing ray has crossed in this column, kNoPass if none: space
+    // seen empty, so the surface here is below it. Next to a surface higher than this, a column
+    // with no occupied voxel is the shadow of an edge, not unseen ground (terrain_map.h).
+    int16_t pass_kz = kNoPass;
     // Highest occupied voxel, or nullptr.
     const Voxel* top() const;
   };
+  static constexpr int16_t kNoPass = INT16_MAX;
   static constexpr uint32_t kEmpty = 0xffffffffu;
   static constexpr int kKeyOffset = 32768;  // OctoMap's key offset (tree_max_val, 16 levels)
 
@@ -126,7 +132,7 @@ class OccupancyMap {
   std::vector<uint32_t> changed_;
   // Per-scan work lists, kept between scans (no allocation in steady state).
   struct Ref {
-    Column* col;  // stable during one insert: the index grows only before it
+    uint32_t key;  // the column (a key: the clearing pass may grow the index)
     int16_t kz;
   };
   std::vector<Ref> hits_, frees_;

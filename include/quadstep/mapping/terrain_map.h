@@ -20,7 +20,7 @@
 //  - cost_height_deviation, cost_slope: the piecewise log barrier of Sec. III-A with Table I.
 //  - cost_curvature: ours (the paper's curvature cost cannot be used, see CostParams).
 //  - cost: T = w^T T(x, y) (Sec. III-A), normalized to [0, 1] by clipping, and T_max where the
-//    cell is below min_allowed_height or near a drop (see CostParams).
+//    cell is below min_allowed_height, near a drop or near a shadow (see CostParams).
 // Scrolling: the storage is a circular buffer as grid_map's: the area's origin moves in whole
 // cells, cells that leave are reset to NaN and the cells that enter are refilled from the
 // occupancy map's columns at the next update(); nothing is copied.
@@ -89,6 +89,13 @@ struct TerrainMapParams {
     // also spans the occluded strip behind a gap's near edge, which the sensor cannot see.
     double drop_height = 0.10;  // [m]
     double drop_window = 0.08;  // [m]
+    // Shadows: a cell within shadow_window of an unknown cell whose column a sensor ray crossed
+    // at least shadow_depth below this cell's height also gets T_max. Nothing is there at a
+    // level the ray saw empty, so that ground is lower: the lower side of an edge, hidden from
+    // the sensor by the edge itself (beside a platform, beyond a stone). Unseen ground without
+    // such a ray stays plain unknown (the planner's unknown margin).
+    double shadow_window = 0.06;  // [m]
+    double shadow_depth = 0.01;   // [m]
   } cost;
 
   // Reads mapping.terrain.* (throws InputError on a missing or bad value).
@@ -156,6 +163,7 @@ class TerrainMap final : public terrain::TerrainModel {
   static constexpr int kCellVoxels = OccupancyMap::kMaxVoxelsPerColumn;
   struct CellVoxels {
     int8_t count = 0;
+    int16_t pass_kz = OccupancyMap::kNoPass;  // the column's lowest ray-crossed voxel
     int16_t kz[kCellVoxels];
     float p[kCellVoxels][3];
   };
@@ -183,7 +191,7 @@ class TerrainMap final : public terrain::TerrainModel {
   bool placed_ = false;
   std::array<std::vector<float>, kNumLayers> layers_;
   std::vector<CellVoxels> cells_;
-  int hd_radius_, hd_step_, drop_radius_;
+  int hd_radius_, hd_step_, drop_radius_, shadow_radius_;
   // Work lists (sized once): dirty cells, stage marks.
   std::vector<Eigen::Vector2i> dirty_, pending_, stage_a_, stage_b_;
   std::vector<uint32_t> mark_a_, mark_b_, mark_pending_;
