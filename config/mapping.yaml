@@ -119,10 +119,13 @@ terrain:
       # the maximum cost too: the ground there is lower, and the edge hides it. Measured, closed
       # loop on the sensed stepping stones: without it the feet were planned 4-5 cm from the goal
       # platform's far edge and the start platform's sides (the planner's 4 cm unknown margin
-      # the only price there; the exact edge bands are 6 cm), one touch-down at 1.0. Window 0.06
-      # as the exact terrain's drop window (a shadow starts at its edge); 0.08 widened gap25's
-      # bands and the sensed gap25 held before the gap at 2 of 3 seeds. Depth 0.01: half a
-      # voxel; a ray never passes below a surface it would have hit.
+      # the only price there; the exact edge bands are 6 cm), one touch-down at 1.0. Window 0.06:
+      # the exact terrain's drop window (a shadow starts at its edge). Measured with `quadstep
+      # bench --map sensed` at solver seeds 1-5: 0.06 crossed the stones at 5 of 5 (highest
+      # touch-down 0.21 / 0.00 / 0.25 / 0.17 / 0.46) and gap25 at seeds 1, 4, 5; 0.08 (the sensed
+      # drop window) the stones at 5 of 5 (at most 0.002) and gap25 at seeds 2, 4, 5; without the
+      # rule the stones at 4 of 5 and gap25 at 1, 2, 3, 5. Depth 0.01: half a voxel; a ray never
+      # passes below a surface it would have hit.
       shadow_window: 0.06
       shadow_depth: 0.01
 
