@@ -289,7 +289,10 @@ double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<f
 // libstdc++ a two-thread handoff through them hung, both threads asleep, within ~10^5-10^6
 // generations; measured with a stress loop of evaluate_batch). futex_wait sleeps while the word
 // equals `expected`, at most `timeout` (a safety net: a lost wake-up then costs a timeout, not a
-// hang); futex_wake always enters the kernel (no waiter count to race with).
+// hang); futex_wake enters the kernel. The worker calls futex_wake only when its peer announced a
+// sleep (Worker::sleep_until_changed): both sides store then load with seq_cst, so either the
+// waker sees the announcement or the sleeper sees the new word (and futex_wait, which compares
+// the word in the kernel, returns at once).
 void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected,
                 std::chrono::microseconds timeout) {
   static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
@@ -303,13 +306,27 @@ void futex_wake(std::atomic<std::uint32_t>& word) {
           nullptr, 0);
 }
 
+// Yields the core while `word` equals `value`, at most `spins` times; true if it changed. A
+// yield, not a busy-wait: with another busy process on the machine a busy-waiting thread keeps
+// its peer off the core (measured: one flat cycle beside a busy thread took 45-47 ms with a
+// 100 µs busy-wait on both sides, 29-30 ms with yields).
+bool yield_while_equal(const std::atomic<std::uint32_t>& word, std::uint32_t value, int spins) {
+  for (int i = 0; i < spins; ++i) {
+    if (word.load(std::memory_order_acquire) != value) return true;
+    std::this_thread::yield();
+  }
+  return word.load(std::memory_order_acquire) != value;
+}
+
 // The worker of evaluate_batch: its own problem and one job at a time (a generation's columns).
 // Both threads claim the columns one by one from a shared counter, so neither waits for the
 // other's share: a thread that drew cheap candidates takes more of them (on the obstacle courses
 // a candidate's cost varies: a foothold in a gap searches for the nearest cheap cell), and a
 // thread the OS preempts (another process on the core) holds back one evaluation, not half a
 // generation. A generation takes ~0.1–0.5 ms, not much longer than waking a sleeping thread, so
-// the worker spins (yielding) for a while before it sleeps on the job counter (a futex).
+// both threads spin (yielding) before they sleep on a job counter (a futex): the worker between
+// generations (the caller's ask and tell), the caller for the worker's last column (one
+// evaluation). A wake system call is made only for a thread that announced its sleep.
 struct PreviewProblem::Worker {
   explicit Worker(const PreviewProblem& parent)
       : problem(parent.p_, parent.c_, parent.terrain_), thread([this] { run(); }) {}
@@ -319,8 +336,9 @@ struct PreviewProblem::Worker {
     futex_wake(posted);
     thread.join();
   }
-  // Yielding spins of the worker waiting for the next generation before it sleeps.
-  static constexpr int kSpins = 2000;
+  // Yields before a sleep: the worker's, waiting for the next generation, and the caller's,
+  // waiting for the worker's last column (one evaluation).
+  static constexpr int kIdleSpins = 2000, kJobSpins = 200;
   // A wait for the worker's last evaluation longer than kStall (a generation takes 0.1–0.5 ms,
   // an evaluation a few µs) means the OS took its core away (another busy process); the next
   // kSerialGenerations generations then run on the calling thread alone, as threads: 1 (ours:
@@ -339,23 +357,39 @@ struct PreviewProblem::Worker {
       out[k] = pb.evaluate(X.col(k));
     return count;
   }
+  // Sleeps on `word` until it differs from `value`, announcing the sleep in `sleeping` first.
+  static void sleep_until_changed(const std::atomic<std::uint32_t>& word, std::uint32_t value,
+                                  std::atomic<std::uint32_t>& sleeping,
+                                  std::chrono::microseconds timeout) {
+    while (word.load() == value) {
+      sleeping.store(1);
+      if (word.load() == value) futex_wait(word, value, timeout);
+      sleeping.store(0);
+    }
+  }
+  // Wakes the peer sleeping on `word` if it announced a sleep (after the store to `word`).
+  static void wake_if_sleeping(std::atomic<std::uint32_t>& word,
+                               const std::atomic<std::uint32_t>& sleeping) {
+    if (sleeping.load()) futex_wake(word);
+  }
   void run() {
     std::uint32_t seen = 0;
     for (;;) {
-      for (int i = 0; i < kSpins && posted.load(std::memory_order_acquire) == seen; ++i)
-        std::this_thread::yield();
-      while (posted.load() == seen) futex_wait(posted, seen, kIdleTimeout);
+      if (!yield_while_equal(posted, seen, kIdleSpins))
+        sleep_until_changed(posted, seen, worker_sleeping, kIdleTimeout);
       if (quit.load()) return;
       seen = posted.load();
       done = drain(problem);
       finished.store(seen);
-      futex_wake(finished);
+      wake_if_sleeping(finished, caller_sleeping);
     }
   }
   PreviewProblem problem;
   std::atomic<bool> quit{false};
   // Job counter (32 bits: a futex word): posted by the caller, finished here.
   std::atomic<std::uint32_t> posted{0}, finished{0};
+  // A thread about to sleep on its counter: the worker on `posted`, the caller on `finished`.
+  std::atomic<std::uint32_t> worker_sleeping{0}, caller_sleeping{0};
   std::atomic<Eigen::Index> next{0};  // the next unclaimed column of the job
   const double* data = nullptr;
   Eigen::Index rows = 0, stride = 0, cols = 0;
@@ -391,12 +425,13 @@ void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<
   w->next.store(0, std::memory_order_relaxed);
   const std::uint32_t job = w->posted.load() + 1;
   w->posted.store(job);
-  futex_wake(w->posted);
+  Worker::wake_if_sleeping(w->posted, w->worker_sleeping);
   // This thread's evaluations count in evaluate(); the worker's are added below.
   w->drain(*this);
   const auto wait_start = std::chrono::steady_clock::now();
-  for (std::uint32_t last; (last = w->finished.load()) != job;)
-    futex_wait(w->finished, last, Worker::kJobTimeout);
+  // `finished` only ever holds the previous job or this one.
+  if (!yield_while_equal(w->finished, job - 1, Worker::kJobSpins))
+    Worker::sleep_until_changed(w->finished, job - 1, w->caller_sleeping, Worker::kJobTimeout);
   evaluations_ += w->done;
   // Waiting here for longer than a whole generation takes means the worker lost its core
   // (another process on the machine) in the middle of an evaluation: go serial for a while.
