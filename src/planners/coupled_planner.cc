@@ -289,9 +289,9 @@ double PreviewProblem::evaluate(const Eigen::Ref<const VecX>& x) { return cost<f
 // libstdc++ a two-thread handoff through them hung, both threads asleep, within ~10^5-10^6
 // generations; measured with a stress loop of evaluate_batch). futex_wait sleeps while the word
 // equals `expected`, at most `timeout` (a safety net: a lost wake-up then costs a timeout, not a
-// hang); futex_wake enters the kernel. The worker calls futex_wake only when its peer announced a
-// sleep (Worker::sleep_until_changed): both sides store then load with seq_cst, so either the
-// waker sees the announcement or the sleeper sees the new word (and futex_wait, which compares
+// hang); futex_wake enters the kernel. Each thread calls futex_wake only for a peer that announced
+// its sleep (Worker::sleep_until_changed): both sides store, then load, with seq_cst, so either
+// the waker sees the announcement or the sleeper sees the new word (and futex_wait, which compares
 // the word in the kernel, returns at once).
 void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected,
                 std::chrono::microseconds timeout) {
