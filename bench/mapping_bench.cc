@@ -110,6 +110,36 @@ void BM_ScanInsertUpdateWalking(benchmark::State& state) { run_scans(state, 0.4)
 BENCHMARK(BM_ScanInsertUpdateStanding)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_ScanInsertUpdateWalking)->Unit(benchmark::kMillisecond)->Iterations(60);
 
+// The planner's queries into the sensed map (the CMA-ES cost evaluation reads height() and
+// cost() some 100 times per candidate): after one sweep of the stepping stones, a fixed list of
+// 4096 points in the 1.2 m ahead of the base, ±0.5 m sideways, known and unknown alike.
+void BM_SensedMapLookup(benchmark::State& state) {
+  Setup s("stepping_stones");
+  for (int i = 0; i < 20; ++i) s.step();
+  std::vector<Vec2> pts;
+  std::uint32_t r = 12345;  // LCG: the same points every run
+  auto uniform = [&r] {
+    r = r * 1664525u + 1013904223u;
+    return (r >> 8) / static_cast<double>(1u << 24);
+  };
+  for (int i = 0; i < 4096; ++i)
+    pts.emplace_back(s.base.position.x() + 1.2 * uniform(), s.base.position.y() - 0.5 + uniform());
+  double sum = 0;
+  long n = 0;
+  for (auto _ : state) {
+    for (const Vec2& q : pts) {
+      const double h = s.map.height(q.x(), q.y());
+      sum += s.map.cost(q.x(), q.y()) + (std::isfinite(h) ? h : 0.0);
+    }
+    n += static_cast<long>(pts.size());
+  }
+  benchmark::DoNotOptimize(sum);
+  // Points per second, each a height() and a cost().
+  state.counters["points_per_s"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SensedMapLookup);
+
 // Full recompute of the whole area, every cell known: the occupancy map is filled with the
 // exact surface (4 points per cell) first.
 void BM_FullRecompute(benchmark::State& state) {

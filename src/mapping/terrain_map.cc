@@ -431,16 +431,45 @@ float TerrainMap::at(Layer l, int ix, int iy) const {
 float TerrainMap::interpolate(Layer l, double x, double y) const {
   // Bilinear between the four cell centres around (x, y) where all four are known (smooth on
   // slopes, as TerrainSpec's cost); the nearest cell otherwise (edges, the rim of the seen area).
-  const double fx = x / res_ - 0.5, fy = y / res_ - 0.5;
+  const float v = sample(l, x, y);
+  return std::isfinite(v) ? v : value(l, x, y);
+}
+
+float TerrainMap::sample(Layer l, double x, double y) const {
+  // The cell under (x, y): NaN if it is unknown or outside.
+  const double qx = x / res_, qy = y / res_;
+  const int cx = static_cast<int>(std::floor(qx)), cy = static_cast<int>(std::floor(qy));
+  if (!contains(cx, cy)) return kNaN;
+  const float* layer = layers_[static_cast<int>(l)].data();
+  const float vc = layer[storage(cx, cy)];
+  if (!std::isfinite(vc)) return kNaN;
+  // The four cell centres around it; one storage computation when all four are in the area.
+  const double fx = qx - 0.5, fy = qy - 0.5;
   const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
-  const float v00 = at(l, ix, iy), v10 = at(l, ix + 1, iy);
-  const float v01 = at(l, ix, iy + 1), v11 = at(l, ix + 1, iy + 1);
-  if (std::isfinite(v00) && std::isfinite(v10) && std::isfinite(v01) && std::isfinite(v11)) {
-    const double tx = fx - ix, ty = fy - iy;
-    return static_cast<float>((1 - ty) * ((1 - tx) * v00 + tx * v10) +
-                              ty * ((1 - tx) * v01 + tx * v11));
+  float v00, v10, v01, v11;
+  if (ix >= ox_ && ix + 1 < ox_ + nx_ && iy >= oy_ && iy + 1 < oy_ + ny_) {
+    // Storage column and row of (ix, iy) and of their successors (the buffer wraps).
+    int sx = (ix - ox_) + bx_, sy = (iy - oy_) + by_;
+    if (sx >= nx_) sx -= nx_;
+    if (sy >= ny_) sy -= ny_;
+    const int sx1 = sx + 1 == nx_ ? 0 : sx + 1, sy1 = sy + 1 == ny_ ? 0 : sy + 1;
+    const float* row0 = layer + static_cast<size_t>(sy) * nx_;
+    const float* row1 = layer + static_cast<size_t>(sy1) * nx_;
+    v00 = row0[sx];
+    v10 = row0[sx1];
+    v01 = row1[sx];
+    v11 = row1[sx1];
+  } else {
+    v00 = at(l, ix, iy);
+    v10 = at(l, ix + 1, iy);
+    v01 = at(l, ix, iy + 1);
+    v11 = at(l, ix + 1, iy + 1);
   }
-  return value(l, x, y);
+  if (!(std::isfinite(v00) && std::isfinite(v10) && std::isfinite(v01) && std::isfinite(v11)))
+    return vc;
+  const double tx = fx - ix, ty = fy - iy;
+  return static_cast<float>((1 - ty) * ((1 - tx) * v00 + tx * v10) +
+                            ty * ((1 - tx) * v01 + tx * v11));
 }
 
 void TerrainMap::export_layer(Layer l, std::vector<float>& out) const {
@@ -452,8 +481,7 @@ void TerrainMap::export_layer(Layer l, std::vector<float>& out) const {
 
 double TerrainMap::height(double x, double y) const {
   // Known means the cell itself was seen; its value may blend in the neighbours.
-  if (!std::isfinite(value(Layer::kHeight, x, y))) return std::numeric_limits<double>::quiet_NaN();
-  return interpolate(Layer::kHeight, x, y);
+  return sample(Layer::kHeight, x, y);
 }
 
 Vec3 TerrainMap::normal(double x, double y) const {
@@ -464,8 +492,8 @@ Vec3 TerrainMap::normal(double x, double y) const {
 }
 
 double TerrainMap::cost(double x, double y) const {
-  if (!std::isfinite(value(Layer::kCost, x, y))) return 1.0;
-  return interpolate(Layer::kCost, x, y);
+  const float c = sample(Layer::kCost, x, y);
+  return std::isfinite(c) ? c : 1.0;
 }
 
 bool TerrainMap::known(double x, double y) const {
