@@ -101,11 +101,12 @@ TEST(CoupledClosedLoop, CrossesThePallet) { expect_course(run_course("pallet", 4
 // The sensed bands at the gap are wider than the exact ones (drop window 0.08 against 0.06: the
 // near edge hides a strip), so the step across is longer. It needs the floor patch under the
 // trunk's front (mapping.loop.start_floor_ahead): without it nothing was cheap from x 0.38 to
-// 0.52 and it crossed at 1 of solver seeds 1-3. With it, seeds 1-3 all crossed. The shadow rule
-// (below) gives the near edge the exact 6 cm band where the unknown margin gave 4 cm, so the step
-// is 2 cm longer again: at seeds 1-5 it crosses at 1, 4, 5 (48 / 24 / 25 footholds, highest
-// touch-down 0.000 / 0.000 / 0.036) and holds before the gap at 2 and 3 (CoM x 0.29 / 0.27, no
-// fall); without the rule it crossed at 1, 2, 3, 5 and held at 4 (CoM x 0.27).
+// 0.52 and it crossed at 1 of solver seeds 1-3. With it, seeds 1-3 all crossed. The crossing is
+// marginal: the cheap cells in the feet's rows are about 0.52 -> 0.93 m apart on the sensed map
+// (8 cm drop bands) against 0.54 -> 0.92 m on the exact one. With the shadow rule (below) it
+// crosses at seeds 1, 4, 5 of 1-5 (48 / 24 / 25 footholds, highest touch-down 0.000 / 0.000 /
+// 0.036) and holds before the gap at 2 and 3 (CoM x 0.29 / 0.27, no fall); without the rule it
+// crossed at 1, 2, 3, 5 and held at 4 (CoM x 0.27).
 TEST(CoupledClosedLoop, CrossesTheTwentyFiveCentimetreGapOnTheSensedMap) {
   expect_course(run_course("gap25", 40.0, std::nullopt, "sensed"), "gap25_sensed");
 }
