@@ -162,8 +162,10 @@ loop:
   # / 0.164); the stepping stones unchanged (2 of 3 seeds under 0.8); flat, pallet, stairs up
   # (seed 1) reached their goals with touch-down costs of at most 0.000 / 0.000 / 0.000.
   start_floor_ahead: 0.10
-  # The planner's view of the map (mapping::PlanningMap): a point within this distance [m] (±x,
-  # ±y) of an unknown cell costs the maximum. Ours: the paper's 4 cm foothold inaccuracy
-  # (Sec. III-A 1); unknown ground next to a foothold may be a drop the sensor could not see
-  # (the occluded strip beside a platform is wider than terrain.features.drop.window at range).
+  # The planner's view of the map (mapping::PlanningMap): a point costs the maximum unless the
+  # four points this distance [m] away along ±x and ±y are known (four look-ups, not every cell
+  # in between: a one-cell unknown strip between them is not seen). Ours: the paper's 4 cm
+  # foothold inaccuracy (Sec. III-A 1); unknown ground next to a foothold may be a drop the sensor
+  # could not see. Where a sensor ray crossed that ground below the foothold, the map's shadow
+  # rule (terrain.features.drop.shadow_*) prices it over the wider shadow window.
   unknown_margin: 0.04

@@ -48,7 +48,8 @@ struct TerrainPipelineParams {
 TerrainMapParams terrain_map_params(const Config& cfg, const terrain::TerrainSpec& course);
 
 // The sensed map as the planners see it: the TerrainMap's height, normal and known, and its
-// cost, except that a point within unknown_margin (±x, ±y) of an unknown cell costs the maximum.
+// cost, except that a point costs the maximum unless the four points unknown_margin away along ±x
+// and ±y are known (four look-ups per cost; a one-cell unknown strip between them is not seen).
 // Why: the map's drop feature needs a known lower cell, but beside a raised platform the sensor's
 // shallow far rays leave an occluded strip wider than the drop window (at 1.5 m range a ray
 // descends at about 25°, so a 14 cm edge hides about 0.3 m), and the platform's rim then reads as
