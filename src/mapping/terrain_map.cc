@@ -431,11 +431,6 @@ float TerrainMap::at(Layer l, int ix, int iy) const {
 float TerrainMap::interpolate(Layer l, double x, double y) const {
   // Bilinear between the four cell centres around (x, y) where all four are known (smooth on
   // slopes, as TerrainSpec's cost); the nearest cell otherwise (edges, the rim of the seen area).
-  const float v = sample(l, x, y);
-  return std::isfinite(v) ? v : value(l, x, y);
-}
-
-float TerrainMap::sample(Layer l, double x, double y) const {
   // The cell under (x, y): NaN if it is unknown or outside.
   const double qx = x / res_, qy = y / res_;
   const int cx = static_cast<int>(std::floor(qx)), cy = static_cast<int>(std::floor(qy));
@@ -481,7 +476,7 @@ void TerrainMap::export_layer(Layer l, std::vector<float>& out) const {
 
 double TerrainMap::height(double x, double y) const {
   // Known means the cell itself was seen; its value may blend in the neighbours.
-  return sample(Layer::kHeight, x, y);
+  return interpolate(Layer::kHeight, x, y);
 }
 
 Vec3 TerrainMap::normal(double x, double y) const {
@@ -492,7 +487,7 @@ Vec3 TerrainMap::normal(double x, double y) const {
 }
 
 double TerrainMap::cost(double x, double y) const {
-  const float c = sample(Layer::kCost, x, y);
+  const float c = interpolate(Layer::kCost, x, y);
   return std::isfinite(c) ? c : 1.0;
 }
 

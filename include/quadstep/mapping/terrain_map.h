@@ -152,6 +152,8 @@ class TerrainMap final : public terrain::TerrainModel {
   double height(double x, double y) const override;
   Vec3 normal(double x, double y) const override;  // +z where unknown
   double cost(double x, double y) const override;  // 1 where unknown or outside
+  // A layer at (x, y): NaN where the cell under (x, y) is unknown or outside, else bilinear
+  // between the four cell centres around it where all four are known, else the cell's value.
   float interpolate(Layer l, double x, double y) const;
   bool known(double x, double y) const override;
 
@@ -176,10 +178,6 @@ class TerrainMap final : public terrain::TerrainModel {
   }
   float& ref(Layer l, size_t s) { return layers_[static_cast<int>(l)][s]; }
   float get(Layer l, size_t s) const { return layers_[static_cast<int>(l)][s]; }
-  // The layer at (x, y) as height() and cost() read it: NaN where the cell under (x, y) is
-  // unknown or outside, else bilinear between the four cell centres around it where all four are
-  // known, else the cell's value.
-  float sample(Layer l, double x, double y) const;
   void clear_cell(size_t s);
   void load_column(const OccupancyMap& map, int ix, int iy);
   void compute_pca(int ix, int iy);
