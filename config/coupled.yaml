@@ -120,12 +120,26 @@ solver:
   # linScalingStrategy). The authors ran λ = 1850, σ = 0.85, no iteration limit: 10–15 min per
   # course (paper Sec. VI-A). Ours: a small λ and a generation cap, warm-started from the
   # previous cycle, so one cycle takes a few ms (bench/coupled_bench.cc).
-  # ours (Hansen's default for n = 26 is 13). Measured plan-only over flat, pallet, gap25,
-  # stepping_stones and stairs × 3 seeds: λ 24 reached 11 of 15 goals, λ 64 all 15.
-  lambda: 64
+  # λ of the warm and forward runs, and λ0 of the cold retries (IPOP doubles it per restart).
+  # Ours (Hansen's default for n = 26 is 13): a warm run refines from a learned covariance
+  # (carry_covariance below) and needs few samples; a retry searches the whole box (σ 3.0) and
+  # wants more. Measured with carry_covariance, plan-only over flat, pallet, gap25, stepping_stones
+  # and stairs × seeds 1-3 (`quadstep plan --planner coupled --terrain NAME --set
+  # coupled.solver.seed=N`), and closed loop with `quadstep bench --seeds 1,2,3,4,5` (exact) and
+  # `--map sensed --seeds 1,2,3` (gap25 and the stones, the marginal sensed courses):
+  #   24 / 64: 15 of 15 goals, 0.35-3.4 s a course; exact 25 of 25; sensed 5 of 6;
+  #   24 / 24: 15 of 15, 0.35-2.1 s; exact 25 of 25; sensed gap25 and stones fail at seed 1;
+  #   32 / 32: 15 of 15, 0.49-2.25 s; sensed 3 of 6 (gap25 0 of 3);
+  #   64 / 64: 15 of 15, 0.73-2.7 s; exact 24 of 25 (a 1.0 touch-down on the pallet); sensed 5 of 6;
+  #   16 / 16: 11 of 15 (gap25 and the stones hold).
+  # Without carry_covariance, 64 / 64 (the former setting) took 0.84-4.6 s, sensed 4 of 6.
+  lambda: 24
+  lambda_retry: 64
   sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
-  max_generations: 120      # ours (warm run)
+  # ours (warm and forward runs: 120 × λ 24 = 2880 evaluations; 80 made the stones slower,
+  # 2.0-2.6 s, through more retries)
+  max_generations: 120
   # ours (retry, over its IPOP restarts). Retries that end feasible are so by generation 150-350
   # (stepping stones, gap25: none later in 43 traced); with the stagnation stop below, 1000 → 400.
   max_generations_retry: 400
@@ -159,6 +173,16 @@ solver:
   stagnation_generations: 0
   stagnation_generations_retry: 30
   stagnation_tolerance: 1.0e-2
+  # Warm start with a learned covariance shape (ours, CoupledPlanner::optimize): the warm run
+  # samples from the previous cycle's warm-run covariance (trace-normalized; the committed slots'
+  # rows and columns reset to the identity, they now stand for new phases), the forward run from
+  # this cycle's. The receding horizon re-solves nearly the same problem every phase, and C holds
+  # its couplings (a CoP shift against a duration, a foothold against the CoM travel). Measured
+  # plan-only at λ 64, seeds 1-3: the stones 4.0-4.6 → 2.2-2.7 s (forward retries 563-677 k →
+  # 128-179 k evaluations), gap25 1.5-2.0 → 1.1-1.3 s, stairs 3.3-3.9 → 2.5-2.6 s; with the warm
+  # run alone carrying it (the forward run from the identity), the stones still took 3.7-4.0 s.
+  # It also lets λ fall from 64 to 24 (above).
+  carry_covariance: true
 
 horizon:
   # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds

@@ -256,6 +256,14 @@ void CmaEs::start(const Eigen::Ref<const VecX>& x0) {
   reset_run(start_mean_);
 }
 
+void CmaEs::start(const Eigen::Ref<const VecX>& x0, const Eigen::Ref<const MatX>& c0) {
+  if (c0.rows() != n_ || c0.cols() != n_)
+    throw std::invalid_argument("CmaEs::start: c0 has the wrong size");
+  start(x0);
+  c_ = c0;
+  update_eigensystem();
+}
+
 Eigen::Ref<const MatX> CmaEs::ask() {
   // x_k = m + σ·B·D·z_k, z_k ~ N(0, I) (tutorial, eq. 38–40); the objective sees proj(x_k).
   // The λ columns of B·D·Z as one matrix product (the blocking workspace is on the stack); s_
@@ -544,6 +552,16 @@ VecX CmaEs::mean() const { return offset_ + scale_.cwiseProduct(m_); }
 
 const CmaEsResult& CmaEs::minimize(Objective& objective, const Eigen::Ref<const VecX>& x0) {
   start(x0);
+  return run(objective);
+}
+
+const CmaEsResult& CmaEs::minimize(Objective& objective, const Eigen::Ref<const VecX>& x0,
+                                   const Eigen::Ref<const MatX>& c0) {
+  start(x0, c0);
+  return run(objective);
+}
+
+const CmaEsResult& CmaEs::run(Objective& objective) {
   for (;;) {
     const CmaEsStop reason = step(objective);
     if (reason == CmaEsStop::kRunning) continue;

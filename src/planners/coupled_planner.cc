@@ -24,7 +24,7 @@ using preview::shift_to_world;
 
 optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint64_t k = 0) {
   optim::CmaEsOptions o;
-  o.lambda = p.solver.lambda;
+  o.lambda = cold ? p.solver.lambda_retry : p.solver.lambda;
   o.sigma0 = cold ? p.solver.sigma_cold : p.solver.sigma_warm;
   o.seed = p.solver.seed + (cold ? 7919 : 0) + 104729 * k;
   p.preview.bounds(o.lower, o.upper);
@@ -161,6 +161,16 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
 
 }  // namespace
 
+void reset_slots(MatX& shape, int from, int to) {
+  for (int k = from; k != to; k = (k + 1) % kNumSlots) {
+    const int o = Layout::duration(k);
+    const int w = Layout::is_swing(k) ? 5 : 3;  // T, δp (and δf)
+    shape.middleRows(o, w).setZero();
+    shape.middleCols(o, w).setZero();
+    shape.block(o, o, w, w).setIdentity();
+  }
+}
+
 VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec2& command,
                     const VecX& base) {
   // A statically sensible crawl for CMA-ES to refine: footholds advanced by the command over
@@ -227,6 +237,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.cost.footprint = cfg.get<double>(c + "terrain_constraint.footprint");
   const std::string s = "coupled.solver.";
   p.solver.lambda = cfg.get<int>(s + "lambda");
+  p.solver.lambda_retry = cfg.get<int>(s + "lambda_retry");
   p.solver.sigma_warm = cfg.get_positive(s + "sigma_warm");
   p.solver.sigma_cold = cfg.get_positive(s + "sigma_cold");
   p.solver.max_generations = cfg.get<long>(s + "max_generations");
@@ -241,6 +252,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.stagnation_generations = cfg.get<long>(s + "stagnation_generations");
   p.solver.stagnation_generations_retry = cfg.get<long>(s + "stagnation_generations_retry");
   p.solver.stagnation_tolerance = cfg.get_positive(s + "stagnation_tolerance");
+  p.solver.carry_covariance = cfg.get<bool>(s + "carry_covariance");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");
@@ -671,7 +683,8 @@ CoupledPlanner::CoupledPlanner(const CoupledParams& params, const terrain::Terra
       terrain_(terrain),
       problem_(params.preview, params.cost, terrain),
       warm_(preview::kNumVariables, solver_options(params, false)),
-      cold_(preview::kNumVariables, solver_options(params, true)) {
+      cold_(preview::kNumVariables, solver_options(params, true)),
+      shape_(MatX::Identity(preview::kNumVariables, preview::kNumVariables)) {
   problem_.set_threads(params.solver.threads);
 }
 
@@ -713,7 +726,18 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     }
   }
   const VecX& mean = candidates[best_c];
-  const optim::CmaEsResult& warm = warm_.minimize(problem_, mean);
+  // Covariance carry-over (ours): the slots committed since the last warm run now stand for new
+  // phases at the horizon's end, so their rows and columns restart from the identity; the rest
+  // keeps the shape that run learned.
+  const bool carry = params_.solver.carry_covariance && shape_slot_ >= 0;
+  if (carry) reset_slots(shape_, shape_slot_, start.slot);
+  const optim::CmaEsResult& warm =
+      carry ? warm_.minimize(problem_, mean, shape_) : warm_.minimize(problem_, mean);
+  if (params_.solver.carry_covariance) {
+    shape_ = warm_.covariance();
+    shape_ *= preview::kNumVariables / shape_.trace();
+    shape_slot_ = start.slot;
+  }
   out.work.warm += warm.evaluations;
   out.x = warm.best_x;
   out.cost = problem_.breakdown(out.x);
@@ -751,7 +775,10 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
         if (ph.swing >= 0 && ph.duration > 1e-9) a += ph.feet_end[ph.swing].dot(dir);
       return a;
     };
-    const optim::CmaEsResult& fw = warm_.minimize(problem_, candidates[3]);
+    // With carry_covariance it samples from this cycle's warm-run shape.
+    const optim::CmaEsResult& fw = params_.solver.carry_covariance
+                                       ? warm_.minimize(problem_, candidates[3], shape_)
+                                       : warm_.minimize(problem_, candidates[3]);
     out.work.forward += fw.evaluations;
     ++out.work.forward_runs;
     VecX fx = fw.best_x;

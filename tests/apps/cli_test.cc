@@ -163,7 +163,7 @@ TEST(Cli, BenchRunsTheSuiteAndWritesBenchJson) {
 }
 
 // Plan only, the coupled planner on flat ground: plan.json says where the CMA-ES work went, the
-// parts add up, and every cycle ran at least one warm generation (λ = 64 evaluations,
+// parts add up, and every cycle ran at least one warm generation (λ = 24 evaluations,
 // config/coupled.yaml solver.lambda).
 TEST(Cli, PlanWritesThePlanAndItsWork) {
   const auto out = temp_dir("plan");
@@ -179,7 +179,7 @@ TEST(Cli, PlanWritesThePlanAndItsWork) {
   const long warm = e["warm"].get<long>();
   EXPECT_EQ(e["total"].get<long>(), warm + e["warm_retry"].get<long>() +
                                         e["forward"].get<long>() + e["forward_retry"].get<long>());
-  EXPECT_GE(warm, 64 * cycles);
+  EXPECT_GE(warm, 24 * cycles);
   EXPECT_TRUE(std::filesystem::exists(out / "plan.png"));
 }
 

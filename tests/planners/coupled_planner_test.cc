@@ -330,6 +330,55 @@ TEST(CoupledPlanner, PlansFlatGroundWithinKinematicReach) {
   EXPECT_EQ(r.holds, 0);
 }
 
+// Covariance carry-over (config/coupled.yaml solver.carry_covariance). The kept shape is the warm
+// run's covariance, trace n, and it learned couplings; reset_slots clears exactly the committed
+// slots' rows and columns (cyclic: from slot 5 to slot 1 resets slots 5 and 0).
+TEST(CoupledPlanner, CarriedCovarianceResetsTheCommittedSlots) {
+  ASSERT_TRUE(params().solver.carry_covariance);
+  const auto t = terrain::TerrainSpec::load("flat");
+  CoupledPlanner planner(params(), t);
+  const PreviewStart s = standing(t);
+  planner.optimize(s, Vec2(params().speed, 0.0), params().preview.nominal());
+  const int n = preview::kNumVariables;
+  const MatX shape = planner.warm_shape().selfadjointView<Eigen::Lower>();
+  EXPECT_NEAR(shape.trace(), n, 1e-9);
+  EXPECT_GT((shape - MatX::Identity(n, n)).cwiseAbs().maxCoeff(), 0.05);  // it learned something
+
+  MatX r = shape;
+  reset_slots(r, 5, 1);
+  auto in_reset = [](int i) { return i >= Layout::duration(5) || i < Layout::duration(1); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (in_reset(i) || in_reset(j))
+        EXPECT_EQ(r(i, j), i == j ? 1.0 : 0.0) << i << ", " << j;
+      else
+        EXPECT_EQ(r(i, j), shape(i, j)) << i << ", " << j;
+    }
+  MatX same = shape;
+  reset_slots(same, 2, 2);  // nothing committed
+  EXPECT_EQ(same, shape);
+}
+
+// On gap25 the carried shape cuts the cold retries (warm and forward) by far more than a quarter
+// (measured here: 256 k against 637 k evaluations; `quadstep plan` seeds 1-3: 0.71-1.24 s against
+// 1.88-1.92 s), and both reach the goal.
+TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
+  const auto t = terrain::TerrainSpec::load("gap25");
+  long retries[2] = {0, 0};
+  for (const bool carry : {true, false}) {
+    CoupledParams p = params();
+    p.solver.carry_covariance = carry;
+    RecedingPlanner rp(p, t, standing(t), t.goal());
+    rp.plan_all();
+    EXPECT_TRUE(rp.reached_goal()) << "carry " << carry;
+    retries[carry ? 0 : 1] = rp.work().cold + rp.work().forward_cold;
+    std::printf("gap25 carry_covariance %d: %ld retry evaluations of %ld\n", carry,
+                retries[carry ? 0 : 1],
+                rp.work().warm + rp.work().cold + rp.work().forward + rp.work().forward_cold);
+  }
+  EXPECT_LT(retries[0], 0.75 * retries[1]);
+}
+
 // Plan-only on the exact terrain of the four obstacle courses: the goal is reached and every
 // touch-down is below the terrain boundary (80 % of the maximum cost). One test per course, so
 // ctest runs them in parallel.

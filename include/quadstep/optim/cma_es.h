@@ -134,6 +134,15 @@ class CmaEs {
   // restart ends. Warm start = pass the previous solution as x0. The result stays valid until
   // the next start().
   const CmaEsResult& minimize(Objective& objective, const Eigen::Ref<const VecX>& x0);
+  // The same, with the first run sampling from covariance `c0` (scaled space, symmetric positive
+  // definite; its lower triangle is read) instead of the identity: a warm start that keeps the
+  // shape a previous run learned. Restarts begin from the identity as usual.
+  const CmaEsResult& minimize(Objective& objective, const Eigen::Ref<const VecX>& x0,
+                              const Eigen::Ref<const MatX>& c0);
+  template <typename F>
+  requires std::is_invocable_r_v < double, F&, const Eigen::Ref<const VecX>
+  & > const CmaEsResult& minimize(F&& f, const Eigen::Ref<const VecX>& x0,
+                                  const Eigen::Ref<const MatX>& c0);
   template <typename F>
   requires std::is_invocable_r_v < double, F&, const Eigen::Ref<const VecX>
   & > const CmaEsResult& minimize(F&& f, const Eigen::Ref<const VecX>& x0);
@@ -142,6 +151,8 @@ class CmaEs {
   // Begins a fresh optimization (λ = λ0, restart count 0) from x0 (user space; projected into
   // the box). Allocates nothing when the buffers are already large enough.
   void start(const Eigen::Ref<const VecX>& x0);
+  // start(x0) with the covariance `c0` (see minimize). Allocates nothing.
+  void start(const Eigen::Ref<const VecX>& x0, const Eigen::Ref<const MatX>& c0);
   // Samples λ candidates; returns them as the columns of an n×λ matrix in the user space,
   // inside the box. Valid until the next ask().
   Eigen::Ref<const MatX> ask();
@@ -162,13 +173,16 @@ class CmaEs {
   double sigma() const { return sigma_; }
   // Mean in the user space (the unrepaired mean may lie outside the box).
   VecX mean() const;
-  // Covariance in the scaled space.
+  // Covariance in the scaled space; its lower triangle is current (the upper one is mirrored
+  // only at each eigendecomposition).
   const MatX& covariance() const { return c_; }
   double condition() const;
   CmaEsStop stop_reason() const { return stop_; }
   const CmaEsResult& result() const { return result_; }
 
  private:
+  // Steps and restarts after start() until a global stop or the last restart ends.
+  const CmaEsResult& run(Objective& objective);
   // Recompute λ-dependent constants (weights, learning rates) and size buffers.
   void configure(int lambda);
   void reserve(int lambda_capacity);
@@ -250,6 +264,14 @@ requires std::is_invocable_r_v < double, F&, const Eigen::Ref<const VecX>
 & > const CmaEsResult& CmaEs::minimize(F&& f, const Eigen::Ref<const VecX>& x0) {
   FunctionObjective<std::remove_reference_t<F>> objective(f);
   return minimize(static_cast<Objective&>(objective), x0);
+}
+
+template <typename F>
+requires std::is_invocable_r_v < double, F&, const Eigen::Ref<const VecX>
+& > const CmaEsResult& CmaEs::minimize(F&& f, const Eigen::Ref<const VecX>& x0,
+                                       const Eigen::Ref<const MatX>& c0) {
+  FunctionObjective<std::remove_reference_t<F>> objective(f);
+  return minimize(static_cast<Objective&>(objective), x0, c0);
 }
 
 }  // namespace quadstep::optim

@@ -137,11 +137,17 @@ class PreviewProblem final : public optim::Objective {
 // A statically sensible crawl as a CMA-ES start point: durations of `base`, footholds advanced by
 // the command, CoP targets in the shared region of consecutive support triangles, the first CoP
 // shift corrected for a bounded (DCM-consistent) cart-table motion.
+// Covariance carry-over (solver.carry_covariance): the rows and columns of the schedule slots
+// from `from` up to, not including, `to` (cyclic) restart from the identity; the slots committed
+// since the shape was learned stand for new phases at the horizon's end. No allocation.
+void reset_slots(MatX& shape, int from, int to);
+
 VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec2& command,
                     const VecX& base);
 
 struct SolverParams {
   int lambda = 24;
+  int lambda_retry = 24;  // λ0 of the cold retries (IPOP doubles it at each restart)
   double sigma_warm = 1.0;  // scaled space [0, 10] per variable (linScalingStrategy)
   double sigma_cold = 3.0;
   long max_generations = 120;
@@ -155,6 +161,9 @@ struct SolverParams {
   long stagnation_generations = 0;
   long stagnation_generations_retry = 0;
   double stagnation_tolerance = 1e-2;
+  // Warm start with the covariance shape the previous cycle's warm run learned (ours; see
+  // CoupledPlanner::optimize). Off: every warm run starts from the identity.
+  bool carry_covariance = false;
   std::uint64_t seed = 1;
 };
 
@@ -225,12 +234,18 @@ class CoupledPlanner {
   void reseed(std::uint64_t k);
   PreviewProblem& problem() { return problem_; }
   const CoupledParams& params() const { return params_; }
+  // The covariance shape the next warm run starts from (carry_covariance), scaled space.
+  const MatX& warm_shape() const { return shape_; }
 
  private:
   CoupledParams params_;
   const terrain::TerrainModel& terrain_;
   PreviewProblem problem_;
   optim::CmaEs warm_, cold_;
+  // The last warm run's covariance, normalized to trace n, and the slot its horizon began at
+  // (carry_covariance). Preallocated.
+  MatX shape_;
+  int shape_slot_ = -1;
 };
 
 // A committed touch-down (for reports and tests).
