@@ -232,6 +232,14 @@ void add_plan_command(CLI::App& app) {
                                     {"forward", w.forward},
                                     {"forward_retry", w.forward_cold},
                                     {"total", w.warm + w.cold + w.forward + w.forward_cold}};
+    // And how many runs of each kind, and how often a forward solution (after its retry) won.
+    j["planning"]["runs"] = {{"warm_infeasible", w.warm_infeasible},
+                             {"warm_retry", w.cold_runs},
+                             {"forward", w.forward_runs},
+                             {"forward_retry", w.forward_cold_runs},
+                             {"forward_taken", w.forward_taken},
+                             {"forward_retry_taken", w.forward_retry_taken},
+                             {"slow_cycles", w.slow_cycles}};
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);
     write_atomic(dir / "plan.json", j.dump(2));

@@ -162,8 +162,8 @@ TEST(Cli, BenchRunsTheSuiteAndWritesBenchJson) {
   EXPECT_FALSE(std::filesystem::exists(bad / "bench.json"));
 }
 
-// Plan only, the coupled planner on flat ground: plan.json says where the CMA-ES work went, the
-// parts add up, and every cycle ran at least one warm generation (λ = 24 evaluations,
+// Plan only, the coupled planner on flat ground: plan.json says where the CMA-ES work went (its
+// evaluations and runs of each kind), the parts add up, and every cycle ran at least one warm generation (λ = 24 evaluations,
 // config/coupled.yaml solver.lambda).
 TEST(Cli, PlanWritesThePlanAndItsWork) {
   const auto out = temp_dir("plan");
@@ -180,6 +180,14 @@ TEST(Cli, PlanWritesThePlanAndItsWork) {
   EXPECT_EQ(e["total"].get<long>(), warm + e["warm_retry"].get<long>() +
                                         e["forward"].get<long>() + e["forward_retry"].get<long>());
   EXPECT_GE(warm, 24 * cycles);
+  // The run counts: a forward solution is taken only from a forward run, a retry only follows an
+  // infeasible run.
+  const auto& runs = p["runs"];
+  EXPECT_LE(runs["forward_taken"].get<int>(), runs["forward"].get<int>());
+  EXPECT_LE(runs["forward_retry_taken"].get<int>(), runs["forward_retry"].get<int>());
+  EXPECT_LE(runs["forward_retry"].get<int>(), runs["forward"].get<int>());
+  EXPECT_EQ(runs["warm_retry"].get<int>(), runs["warm_infeasible"].get<int>());
+  EXPECT_EQ(runs["warm_retry"].get<int>() > 0, e["warm_retry"].get<long>() > 0);
   EXPECT_TRUE(std::filesystem::exists(out / "plan.png"));
 }
 
