@@ -4,7 +4,8 @@
 // terrain (12) terms and the soft constraints (13), (14) and the terrain boundary) handed to the
 // generic optim::CmaEs, on a receding horizon of N = 1 cycle: the next cycle is optimized from
 // the predicted state at the end of the phase that executes, warm-started from the previous
-// solution, and its first phase is committed to the MotionPlan.
+// solution and from the covariance its CMA-ES run learned (solver.carry_covariance), and its
+// first phase is committed to the MotionPlan.
 //
 // The paper's solver (λ = 1850, unlimited iterations) took 10–15 min per course; this one uses a
 // small λ and a generation cap, warm-started, so one cycle takes milliseconds (bench/).
