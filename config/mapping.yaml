@@ -109,21 +109,35 @@ terrain:
     drop:
       # Cells within `window` [m] of a known cell more than `height` [m] lower or higher get the
       # maximum cost (ours): height 0.10 as the authors' min_allowed_height below a 0 floor;
-      # window 0.08 = the paper's 4 cm foothold inaccuracy (Sec. III-A 1) plus the strip a
-      # gap's near edge hides from the sensor; the exact terrain uses 0.06 (terrain::DropParams),
-      # its edges being exact.
+      # window 0.06 as the exact terrain (terrain::DropParams), the paper's 4 cm foothold
+      # inaccuracy (Sec. III-A 1) plus the foot's radius.
       height: 0.10
-      window: 0.08
+      window: 0.06
+      # lowest_voxel (ours): the test also reads each column's lowest occupied voxel, not only
+      # its top, so a column holding two levels (a cell straddling an edge, a riser) marks the
+      # edge where it is. The occupancy grid cuts an edge that does not lie on a cell boundary
+      # (a yawed stone, the gap's far edge at x 0.85) so that the cell takes the higher level, and
+      # without this the band came out a cell narrower than the exact one; the window was 0.08 to
+      # cover that. Measured closed loop, `quadstep bench --map sensed` (tests/eval):
+      #   window 0.06 with it: gap25 5 of 5 and the stepping stones 5 of 5 at solver seeds 1-5
+      #     (highest touch-down 0.69), flat, pallet and stairs 3 of 3 at seeds 1-3;
+      #   window 0.08 without it (the former setting): gap25 4 of 5 (a hold before the gap: the
+      #     cheap cells 0.52 -> 0.93 m apart in the feet's rows, against 0.54 -> 0.92 m exact),
+      #     the stones 4 of 5;
+      #   window 0.06 without it: gap25 3 of 3 but the stones 1 of 3 at seeds 1-3 (touch-downs
+      #     at 1.0 and 0.92 on the yawed stones' rims).
+      lowest_voxel: true
       # Shadows (ours): a cell within shadow_window [m] of an unknown cell whose column a sensor
       # ray crossed at least shadow_depth [m] below the cell (the top of the crossed voxel) gets
       # the maximum cost too: the ground there is lower, and the edge hides it. Measured, closed
       # loop on the sensed stepping stones: without it the feet were planned 4-5 cm from the goal
       # platform's far edge and the start platform's sides (the planner's 4 cm unknown margin
       # the only price there; the exact edge bands are 6 cm), one touch-down at 1.0. Window 0.06:
-      # the exact terrain's drop window (a shadow starts at its edge). Measured with `quadstep
-      # bench --map sensed` at solver seeds 1-5: 0.06 crossed the stones at 5 of 5 (highest
-      # touch-down 0.21 / 0.00 / 0.25 / 0.17 / 0.46) and gap25 at seeds 1, 4, 5; 0.08 (the sensed
-      # drop window) the stones at 5 of 5 (at most 0.002) and gap25 at seeds 2, 4, 5; without the
+      # the exact terrain's drop window (a shadow starts at its edge). Measured before
+      # lowest_voxel (drop window 0.08, the planner at λ 64) with `quadstep bench --map sensed` at
+      # solver seeds 1-5: 0.06 crossed the stones at 5 of 5 (highest
+      # touch-down 0.21 / 0.00 / 0.25 / 0.17 / 0.46) and gap25 at seeds 1, 4, 5; 0.08 (the drop
+      # window then) the stones at 5 of 5 (at most 0.002) and gap25 at seeds 2, 4, 5; without the
       # rule the stones at 4 of 5 and gap25 at 1, 2, 3, 5. Depth 0.01: half a voxel; a ray never
       # passes below a surface it would have hit.
       shadow_window: 0.06

@@ -59,6 +59,7 @@ TerrainMapParams TerrainMapParams::from_config(const Config& cfg) {
   c.w_curvature = cfg.get<double>(f + "curvature.weight");
   c.drop_height = cfg.get_positive(f + "drop.height");
   c.drop_window = cfg.get<double>(f + "drop.window");
+  c.drop_lowest_voxel = cfg.get<bool>(f + "drop.lowest_voxel");
   c.shadow_window = cfg.get<double>(f + "drop.shadow_window");
   c.shadow_depth = cfg.get<double>(f + "drop.shadow_depth");
   const std::string file = cfg.file_of(s + "resolution");
@@ -258,7 +259,8 @@ void TerrainMap::compute_cost(int ix, int iy) {
     return;
   }
   const auto& cp = p_.cost;
-  // Height-deviation window (Table I feature), the drop and the shadow tests in one pass. A
+  // Height-deviation window (Table I feature), the drop (with each column's lowest voxel) and
+  // the shadow tests in one pass. A
   // shadow: an unknown column crossed by a ray at least shadow_depth below h (the top of the
   // crossed voxel, the highest point the ray may have passed at).
   window_.clear();
@@ -283,6 +285,9 @@ void TerrainMap::compute_cost(int ix, int iy) {
       if (std::abs(dx) <= drop_radius_ && std::abs(dy) <= drop_radius_) {
         lo = std::min(lo, v);
         hi = std::max(hi, v);
+        // The column's lowest surface too (highest first: the last voxel's mean z).
+        const CellVoxels& nb = cells_[storage(x, y)];
+        if (cp.drop_lowest_voxel && nb.count > 0) lo = std::min(lo, nb.p[nb.count - 1][2]);
       }
       if (std::abs(dx) <= hd_radius_ && std::abs(dy) <= hd_radius_ && dx % hd_step_ == 0 &&
           dy % hd_step_ == 0)

@@ -135,13 +135,20 @@ TEST(TerrainMap, GapsAndTheirEdgesCostTheMaximum) {
 // Without the shadow rule (window 0) such cells are counted, so the test can fail. (Farther out,
 // at 1.3-1.8 m, single sweeps still leave cheap cells at the goal platform's edges.)
 constexpr double kPlanningRange = 1.2;
-int cheap_edge_cells(const TerrainSpec& t, double shadow_window) {
+int cheap_edge_cells(const TerrainSpec& t, double shadow_window, bool lowest_voxel = true,
+                     double advance = 0.0, double range = kPlanningRange) {
   TerrainMapParams p = testing::terrain_params(t);
   p.cost.shadow_window = shadow_window;
+  p.cost.drop_lowest_voxel = lowest_voxel;
   Mapper mp(t);
   mp.map = TerrainMap(p);
   mp.map.move_to(mp.base.position.x(), mp.base.position.y());
   mp.scan(kSweepScans);
+  if (advance > 0.0) {  // a second sweep from `advance` further along x
+    mp.base.position.x() += advance;
+    mp.map.move_to(mp.base.position.x(), mp.base.position.y());
+    mp.scan(kSweepScans);
+  }
   const TerrainMap& m = mp.map;
   int cheap = 0, edge = 0;
   for (int iy = m.origin_iy(); iy < m.origin_iy() + m.ny(); ++iy)
@@ -149,7 +156,7 @@ int cheap_edge_cells(const TerrainSpec& t, double shadow_window) {
       const Vec2 c = m.cell_center(ix, iy);
       const float cost = m.at(Layer::kCost, ix, iy);
       if (!std::isfinite(cost) || t.cost(c.x(), c.y()) < 0.8) continue;
-      if ((c - mp.base.position.head<2>()).norm() > kPlanningRange) continue;
+      if ((c - mp.base.position.head<2>()).norm() > range) continue;
       ++edge;
       if (cost < 0.8) {
         ++cheap;
@@ -158,8 +165,10 @@ int cheap_edge_cells(const TerrainSpec& t, double shadow_window) {
                       cost, t.cost(c.x(), c.y()));
       }
     }
-  std::printf("%s, shadow window %.2f: %d of %d known cells the exact terrain forbids look cheap\n",
-              t.name().c_str(), shadow_window, cheap, edge);
+  std::printf(
+      "%s, shadow window %.2f, lowest voxel %d: %d of %d known cells the exact terrain forbids "
+      "look cheap\n",
+      t.name().c_str(), shadow_window, lowest_voxel, cheap, edge);
   return cheap;
 }
 
@@ -168,6 +177,22 @@ TEST(TerrainMap, ShadowedEdgesCostTheMaximum) {
   const double window = TerrainMapParams{}.cost.shadow_window;
   EXPECT_GT(cheap_edge_cells(t, 0.0), 0);
   EXPECT_EQ(cheap_edge_cells(t, window), 0);
+}
+
+// Edges off the occupancy grid's cell boundaries (the yawed stepping stones, cut by the 2 cm
+// grid): a cell straddling one takes the higher level as its height, so with the exact terrain's
+// 6 cm drop window alone the band is a cell narrower than the exact one. Reading each column's
+// lowest voxel in the drop test (TerrainMapParams::Cost::drop_lowest_voxel) marks the edge where
+// it is. Two sweeps, from the start and 0.5 m on; the cells within 1 m of the base (one cycle's
+// front footholds reach about 0.75 m ahead: the 0.37 m stance offset and a step): without the
+// rule 3 such cells look cheap (measured), so the test can fail. (From 1.1 m on, a few stone
+// edges still look cheap with it: the next scans, nearer, price them.)
+TEST(TerrainMap, StraddledEdgesCostTheMaximum) {
+  const TerrainSpec t = TerrainSpec::load("stepping_stones");
+  const double window = TerrainMapParams{}.cost.shadow_window;
+  ASSERT_EQ(TerrainMapParams{}.cost.drop_window, 0.06);  // the exact terrain's
+  EXPECT_GT(cheap_edge_cells(t, window, false, 0.5, 1.0), 0);
+  EXPECT_EQ(cheap_edge_cells(t, window, true, 0.5, 1.0), 0);
 }
 
 TEST(TerrainMap, StairEdgesCostMoreThanTreads) {

@@ -88,7 +88,12 @@ struct TerrainMapParams {
     // foothold inaccuracy, Sec. III-A 1) and the cells below it (shin collision). The window
     // also spans the occluded strip behind a gap's near edge, which the sensor cannot see.
     double drop_height = 0.10;  // [m]
-    double drop_window = 0.08;  // [m]
+    double drop_window = 0.06;  // [m]
+    // The drop test also reads each column's lowest occupied voxel, not only the cell's height
+    // (the top): a column that holds surfaces at two levels (a cell straddling an edge, a riser)
+    // then marks the edge where it is, so the drop band is not a cell narrower than the truth
+    // where the occupancy grid cuts an edge (a yawed stone, an edge off the 2 cm grid).
+    bool drop_lowest_voxel = true;
     // Shadows: a cell within shadow_window of an unknown cell whose column a sensor ray crossed
     // at least shadow_depth below this cell's height also gets T_max. Nothing is there at a
     // level the ray saw empty, so that ground is lower: the lower side of an edge, hidden from
