@@ -734,8 +734,14 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   const optim::CmaEsResult& warm =
       carry ? warm_.minimize(problem_, mean, shape_) : warm_.minimize(problem_, mean);
   if (params_.solver.carry_covariance) {
+    // Normalized to trace n (the shape, not the step size: σ restarts at sigma_warm). A
+    // degenerate covariance (never seen; a guard) falls back to the identity.
     shape_ = warm_.covariance();
-    shape_ *= preview::kNumVariables / shape_.trace();
+    const double trace = shape_.trace();
+    if (std::isfinite(trace) && trace > 0.0 && shape_.allFinite())
+      shape_ *= preview::kNumVariables / trace;
+    else
+      shape_.setIdentity();
     shape_slot_ = start.slot;
   }
   out.work.warm += warm.evaluations;
