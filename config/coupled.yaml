@@ -126,23 +126,30 @@ solver:
   # wants more. Measured with carry_covariance, plan-only over flat, pallet, gap25, stepping_stones
   # and stairs × seeds 1-3 (`quadstep plan --planner coupled --terrain NAME --set
   # coupled.solver.seed=N`), and closed loop with `quadstep bench --seeds 1,2,3,4,5` (exact) and
-  # `--map sensed --seeds 1,2,3` (gap25 and the stones, the marginal sensed courses):
-  #   24 / 64: 15 of 15 goals, 0.35-3.4 s a course; exact 25 of 25; sensed 5 of 6;
-  #   24 / 24: 15 of 15, 0.35-2.1 s; exact 25 of 25; sensed gap25 and stones fail at seed 1;
-  #   32 / 32: 15 of 15, 0.49-2.25 s; sensed 3 of 6 (gap25 0 of 3);
-  #   64 / 64: 15 of 15, 0.73-2.7 s; exact 24 of 25 (a 1.0 touch-down on the pallet); sensed 5 of 6;
-  #   16 / 16: 11 of 15 (gap25 and the stones hold).
-  # Without carry_covariance, 64 / 64 (the former setting) took 0.84-4.6 s, sensed 4 of 6.
+  # `--map sensed` (gap25 and the stones, the marginal sensed courses). With the map's
+  # drop.lowest_voxel rule (config/mapping.yaml), seeds 1-5 sensed:
+  #   24 / 48 and a 300-generation retry cap (below): 15 of 15 goals; exact 25 of 25 (highest
+  #     touch-down 0.41); sensed 10 of 10 (highest 0.74), flat, pallet, stairs 9 of 9 (seeds 1-3);
+  #   24 / 64 and the 400 cap: 15 of 15, 819-1046 k evaluations on the stones against 567-685 k;
+  #     exact 25 of 25 (0.55); sensed 10 of 10 (0.69), flat, pallet, stairs 9 of 9;
+  #   24 / 24 and the 400 cap: sensed 8 of 10 (gap25 held at seed 5, a 1.0 touch-down on the
+  #     stones at seed 5).
+  # Before that rule, seeds 1-3 sensed: 24 / 64 5 of 6; 24 / 24 fails both at seed 1; 32 / 32 3
+  # of 6 (gap25 0 of 3); 64 / 64 5 of 6, and 24 of 25 exact (a 1.0 touch-down on the pallet);
+  # 24 / 48 with the 300 cap 3 of 6; 16 / 16 reached 11 of 15 plan-only goals. Without
+  # carry_covariance, 64 / 64 (the former setting) took 0.84-4.6 s a course plan-only.
   lambda: 24
-  lambda_retry: 64
+  lambda_retry: 48
   sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
   # ours (warm and forward runs: 120 × λ 24 = 2880 evaluations; 80 made the stones slower,
   # 2.0-2.6 s, through more retries)
   max_generations: 120
   # ours (retry, over its IPOP restarts). Retries that end feasible are so by generation 150-350
-  # (stepping stones, gap25: none later in 43 traced); with the stagnation stop below, 1000 → 400.
-  max_generations_retry: 400
+  # (stepping stones, gap25: none later in 43 traced, at λ 64 from the identity); with the
+  # stagnation stop below, 1000 → 400; with λ_retry 48, 300 (measured above; 200 at λ 64 made
+  # plan-only gap25 slower at seed 1, 570 k evaluations against 488 k).
+  max_generations_retry: 300
   retry_restarts: 4         # ours: IPOP restarts of the retry (the authors' max_restarts 10)
   seed: 1
   # Generations between eigendecompositions of C (optim::CmaEsOptions::min_eigen_gap; 0 =

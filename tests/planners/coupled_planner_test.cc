@@ -360,8 +360,8 @@ TEST(CoupledPlanner, CarriedCovarianceResetsTheCommittedSlots) {
 }
 
 // On gap25 the carried shape cuts the cold retries (warm and forward) by far more than a quarter
-// (measured here: 256 k against 637 k evaluations; `quadstep plan` seeds 1-3: 0.71-1.24 s against
-// 1.88-1.92 s), and both reach the goal.
+// (measured here: 158 k against 360 k evaluations; at λ_retry 64 and the 400 cap 256 k against
+// 637 k), and both reach the goal.
 TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
   const auto t = terrain::TerrainSpec::load("gap25");
   long retries[2] = {0, 0};
