@@ -120,7 +120,8 @@ terrain:
       # without this the band came out a cell narrower than the exact one; the window was 0.08 to
       # cover that. Measured closed loop, `quadstep bench --map sensed` (tests/eval):
       #   window 0.06 with it: gap25 5 of 5 and the stepping stones 5 of 5 at solver seeds 1-5
-      #     (highest touch-down 0.69), flat, pallet and stairs 3 of 3 at seeds 1-3;
+      #     (highest touch-down 0.69; 0.74 with the retries' λ 48 and 300 cap in
+      #     config/coupled.yaml), flat, pallet and stairs 3 of 3 at seeds 1-3;
       #   window 0.08 without it (the former setting): gap25 4 of 5 (a hold before the gap: the
       #     cheap cells 0.52 -> 0.93 m apart in the feet's rows, against 0.54 -> 0.92 m exact),
       #     the stones 4 of 5;
