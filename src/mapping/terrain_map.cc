@@ -260,9 +260,9 @@ void TerrainMap::compute_cost(int ix, int iy) {
   }
   const auto& cp = p_.cost;
   // Height-deviation window (Table I feature), the drop (with each column's lowest voxel) and
-  // the shadow tests in one pass. A
-  // shadow: an unknown column crossed by a ray at least shadow_depth below h (the top of the
-  // crossed voxel, the highest point the ray may have passed at).
+  // the shadow tests in one pass. A shadow: an unknown column crossed by a ray at least
+  // shadow_depth below h (the top of the crossed voxel, the highest point the ray may have
+  // passed at).
   window_.clear();
   float lo = h, hi = h;
   bool shadow = false;

@@ -135,20 +135,20 @@ class PreviewProblem final : public optim::Objective {
   std::unique_ptr<Worker> worker_;
 };
 
-// A statically sensible crawl as a CMA-ES start point: durations of `base`, footholds advanced by
-// the command, CoP targets in the shared region of consecutive support triangles, the first CoP
-// shift corrected for a bounded (DCM-consistent) cart-table motion.
 // Covariance carry-over (solver.carry_covariance): the rows and columns of the schedule slots
 // from `from` up to, not including, `to` (cyclic) restart from the identity; the slots committed
 // since the shape was learned stand for new phases at the horizon's end. No allocation.
 void reset_slots(MatX& shape, int from, int to);
 
+// A statically sensible crawl as a CMA-ES start point: durations of `base`, footholds advanced by
+// the command, CoP targets in the shared region of consecutive support triangles, the first CoP
+// shift corrected for a bounded (DCM-consistent) cart-table motion.
 VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec2& command,
                     const VecX& base);
 
 struct SolverParams {
   int lambda = 24;
-  int lambda_retry = 24;  // λ0 of the cold retries (IPOP doubles it at each restart)
+  int lambda_retry = 48;  // λ0 of the cold retries (IPOP doubles it at each restart)
   double sigma_warm = 1.0;  // scaled space [0, 10] per variable (linScalingStrategy)
   double sigma_cold = 3.0;
   long max_generations = 120;
@@ -164,7 +164,7 @@ struct SolverParams {
   double stagnation_tolerance = 1e-2;
   // Warm start with the covariance shape the previous cycle's warm run learned (ours; see
   // CoupledPlanner::optimize). Off: every warm run starts from the identity.
-  bool carry_covariance = false;
+  bool carry_covariance = true;
   std::uint64_t seed = 1;
 };
 
