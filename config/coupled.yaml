@@ -79,6 +79,22 @@ cost:
     # 15) and the closed-loop gap, stones and pallet failed. The executed foothold error is
     # 0.1–1.2 cm (tests/eval/coupled_closed_loop_test.cc).
     footprint: 0.0
+    # Ours, 1/m: a foothold above the threshold also violates by distance_gain × its distance to
+    # the nearest cheap cell (CostParams::distance_gain; along 8 directions, up to 0.3 m). At 1
+    # a foothold on a stone's rim 1-3 cm from the stone's cheap top gains ~2 cost units by moving
+    # there, less than the velocity and MCoT terms differ between candidates: on the stones at
+    # seed 1, 24 of 62 warm and forward runs ended with a front foot at cost 1.0, each followed
+    # by a cold retry. Measured (plan only, seeds 1-3, with forward_skip_lead 0.05 and
+    # retry_polish): 30 takes the stones from 388-499 k evaluations to 199-266 k (0.65-0.80 s) and
+    # gap25 from 296-336 k to 150-174 k. Not kept: it pulls footholds to just inside the
+    # threshold. Closed loop at 30: exact 25 of 25 (seeds 1-5, highest touch-down 0.53 against
+    # 0.48); on the sensed stones 26 of 30 seeds against 27 of 30 at 1, but the failures include
+    # falls past the goal (a hind foot tripping on the step up from the last stone) and the
+    # `make test` seed 1 (a foothold planned at sensed cost 0.57 on stone 1's rim, exact 1.0);
+    # at 20 the exact pallet crossed 3 of 5 (a fall); at 10 and 3 the sensed stones and the
+    # exact pallet lost runs too. Footholds near the threshold need a margin first (the sensed
+    # map places a shadowed far edge ~1 cm out; footprint 0.01 then held sensed gap25 at seed 1).
+    distance_gain: 1.0
   reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
     offset: 1000.0          # checked in tests/planners/coupled_planner_test.cc)
@@ -180,6 +196,22 @@ solver:
   stagnation_generations: 0
   stagnation_generations_retry: 30
   stagnation_tolerance: 1.0e-2
+  # The forward run (CoupledPlanner::optimize, ours) replaces the warm solution when its new
+  # footholds advance further by forward_margin in total, m; it is skipped when the warm solution
+  # is feasible and already advances forward_skip_lead beyond the forward seed, m. Measured with
+  # distance_gain 30 at seed 1: 55 of 129 forward runs on the stairs, stones and gap25 met this,
+  # and none of their solutions was taken. Plan only, seeds 1-3: the stones 567-685 k
+  # evaluations → 388-499 k, stairs 478-541 k → 440-541 k, gap25 279-397 k → 296-336 k.
+  forward_margin: 0.05
+  forward_skip_lead: 0.05
+  # A cold retry stops at its first feasible sample, and a warm run (sigma_warm, this cycle's
+  # warm-run shape, max_generations) polishes from there (ours, CoupledPlanner::retry). A retry
+  # from σ 3.0 needs 100-290 generations to its first feasible sample (stones, seed 1) and
+  # spends the rest of its 300 on costs ~15 → ~3. Measured plan only, seeds 1-3: with
+  # distance_gain 30 it takes the stairs from 460-547 k evaluations to 402-510 k, gap25 from
+  # 184-213 k to 150-174 k; at distance_gain 1 gap25 seed 1 took 613 k against 316 k without
+  # it (the polished solutions lead into more retries). Off until distance_gain is raised.
+  retry_polish: false
   # Warm start with a learned covariance shape (ours, CoupledPlanner::optimize): the warm run
   # samples from the previous cycle's warm-run covariance (trace-normalized; the committed slots'
   # rows and columns reset to the identity, they now stand for new phases), the forward run from

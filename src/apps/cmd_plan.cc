@@ -239,6 +239,7 @@ void add_plan_command(CLI::App& app) {
                              {"forward_retry", w.forward_cold_runs},
                              {"forward_taken", w.forward_taken},
                              {"forward_retry_taken", w.forward_retry_taken},
+                             {"forward_skipped", w.forward_skipped},
                              {"slow_cycles", w.slow_cycles}};
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);

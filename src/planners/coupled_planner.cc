@@ -41,6 +41,8 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   o.stagnation_generations =
       cold ? p.solver.stagnation_generations_retry : p.solver.stagnation_generations;
   o.stagnation_tolerance = p.solver.stagnation_tolerance;
+  // The polished retry ends at its first feasible sample (CoupledPlanner::retry).
+  if (cold && p.solver.retry_polish) o.f_target = o.stagnation_level;
   return o;
 }
 
@@ -77,13 +79,11 @@ Vec2 cop_target(int slot, const FootArray<Vec2>& f) {
 // foot is highest, and 0.7, where a hind foot swinging down a step is ahead and still high).
 constexpr std::array<double, 2> kSwingChecks = {0.5, 0.7};
 
-// A forward solution is preferred when its footholds advance this much further in total, m.
-constexpr double kForwardMargin = 0.05;
-
 // Distance (m) from (x, y) to the nearest point whose terrain cost is at most `limit`, searched
 // along 8 directions every `step` up to `range` (`range` if none): the gradient of the terrain
 // boundary (ours). Without it every foothold inside a forbidden band or gap costs exactly the
-// maximum, and CMA-ES sees a plateau with no direction back to the cheap cells. No allocation.
+// maximum, and CMA-ES sees a plateau with no direction back to the cheap cells (its weight:
+// CostParams::distance_gain). No allocation.
 double distance_to_cheap(const terrain::TerrainModel& terrain, double x, double y, double limit,
                          double step = 0.01, double range = 0.3) {
   static constexpr double kDiag = 0.70710678118654752;
@@ -235,6 +235,10 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.cost.shin_clearance = cfg.get_positive(c + "shin_constraint.clearance");
   p.cost.shin_samples = std::max(1, cfg.get<int>(c + "shin_constraint.samples"));
   p.cost.footprint = cfg.get<double>(c + "terrain_constraint.footprint");
+  p.cost.distance_gain = cfg.get<double>(c + "terrain_constraint.distance_gain");
+  if (p.cost.distance_gain < 0.0)
+    throw_input_error(cfg.file_of(c + "terrain_constraint.distance_gain"), 0,
+                      c + "terrain_constraint.distance_gain", "must be >= 0");
   const std::string s = "coupled.solver.";
   p.solver.lambda = cfg.get<int>(s + "lambda");
   p.solver.lambda_retry = cfg.get<int>(s + "lambda_retry");
@@ -253,6 +257,9 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.stagnation_generations_retry = cfg.get<long>(s + "stagnation_generations_retry");
   p.solver.stagnation_tolerance = cfg.get_positive(s + "stagnation_tolerance");
   p.solver.carry_covariance = cfg.get<bool>(s + "carry_covariance");
+  p.solver.forward_margin = cfg.get<double>(s + "forward_margin");
+  p.solver.forward_skip_lead = cfg.get<double>(s + "forward_skip_lead");
+  p.solver.retry_polish = cfg.get<bool>(s + "retry_polish");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");
@@ -540,8 +547,10 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       terrain += tc;
       max_td = std::max(max_td, tc);
       if (tc > c_.terrain_threshold) {
-        // Plus the distance to the nearest cheap cell (ours): a direction out of a plateau.
-        const double dist = distance_to_cheap(terrain_, f.x(), f.y(), c_.terrain_threshold);
+        // Plus the distance to the nearest cheap cell (ours): a direction out of a plateau, weighted
+        // so that a centimetre outweighs the cost terms' differences between the candidates.
+        const double dist =
+            c_.distance_gain * distance_to_cheap(terrain_, f.x(), f.y(), c_.terrain_threshold);
         terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold) + dist * dist;
       }
       // Touch-down shin keep-out (ours, see CostParams): the terrain on the shin's side of the
@@ -759,30 +768,35 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     ++out.work.warm_infeasible;
     // Cold retry: large σ and IPOP restarts, from the same mean; keep the better.
     out.retried = true;
-    const optim::CmaEsResult& cold = cold_.minimize(problem_, out.x);
-    out.work.cold += cold.evaluations;
+    const VecX cx = retry(out.x, out.work.cold);
     ++out.work.cold_runs;
-    const CostBreakdown b = problem_.breakdown(cold.best_x);
+    const CostBreakdown b = problem_.breakdown(cx);
     if ((b.feasible() && !out.cost.feasible()) || b.total < out.cost.total) {
-      out.x = cold.best_x;
+      out.x = cx;
       out.cost = b;
     }
   }
-  if (obstacle) {
-    // An expensive cell in a foothold region (ours): a one-cycle horizon prefers shuffling before
-    // a gap or an edge to the costlier cycle that steps across it (MCoT of the faster CoM), and
-    // shuffling leads into states from which no cycle steps across. Optimize from the forward
-    // seed too and keep its solution if it is feasible and steps further along the course (sum
-    // of the new footholds along `dir`) by kForwardMargin.
-    auto advance = [&](const VecX& x) {
-      problem_.evaluate(x);
-      double a = 0.0;
-      for (const preview::PhaseRollout& ph : problem_.last_rollout())
-        if (ph.swing >= 0 && ph.duration > 1e-9) a += ph.feet_end[ph.swing].dot(dir);
-      return a;
-    };
+  // An expensive cell in a foothold region (ours): a one-cycle horizon prefers shuffling before a
+  // gap or an edge to the costlier cycle that steps across it (MCoT of the faster CoM), and
+  // shuffling leads into states from which no cycle steps across. Optimize from the forward seed
+  // too and keep its solution if it is feasible and steps further along the course (sum of the
+  // new footholds along `dir`) by forward_margin. Skipped when the warm solution is feasible and
+  // already steps forward_skip_lead further than the forward seed (it is not shuffling; measured
+  // on stairs, stones and gap25 at seed 1: none of 55 such forward solutions was taken).
+  auto advance = [&](const VecX& x) {
+    problem_.evaluate(x);
+    double a = 0.0;
+    for (const preview::PhaseRollout& ph : problem_.last_rollout())
+      if (ph.swing >= 0 && ph.duration > 1e-9) a += ph.feet_end[ph.swing].dot(dir);
+    return a;
+  };
+  const SolverParams& sp = params_.solver;
+  if (obstacle && out.cost.feasible() &&
+      advance(out.x) >= advance(candidates[3]) + sp.forward_skip_lead) {
+    ++out.work.forward_skipped;
+  } else if (obstacle) {
     // With carry_covariance it samples from this cycle's warm-run shape.
-    const optim::CmaEsResult& fw = params_.solver.carry_covariance
+    const optim::CmaEsResult& fw = sp.carry_covariance
                                        ? warm_.minimize(problem_, candidates[3], shape_)
                                        : warm_.minimize(problem_, candidates[3]);
     out.work.forward += fw.evaluations;
@@ -791,13 +805,12 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     CostBreakdown fb = problem_.breakdown(fx);
     const bool forward_retried = !fb.feasible();
     if (forward_retried) {
-      const optim::CmaEsResult& fc = cold_.minimize(problem_, fx);
-      out.work.forward_cold += fc.evaluations;
+      fx = retry(fx, out.work.forward_cold);
       ++out.work.forward_cold_runs;
-      fx = fc.best_x;
       fb = problem_.breakdown(fx);
     }
-    if (fb.feasible() && (!out.cost.feasible() || advance(fx) > advance(out.x) + kForwardMargin)) {
+    if (fb.feasible() &&
+        (!out.cost.feasible() || advance(fx) > advance(out.x) + sp.forward_margin)) {
       out.x = fx;
       out.cost = fb;
       ++out.work.forward_taken;
@@ -808,6 +821,24 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   out.evaluations = problem_.evaluations() - e0;
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
+}
+
+VecX CoupledPlanner::retry(const VecX& from, long& evaluations) {
+  // A search over the whole box (σ_cold) finds a feasible region in 100-300 generations and
+  // then refines it slowly (stones: its best cost ~15 → ~3 over the next 100 generations); a
+  // warm run (small σ, this cycle's warm-run shape) refines faster. The cold run stops at its
+  // first feasible sample (solver_options: f_target), the warm run polishes from there.
+  const optim::CmaEsResult& cold = cold_.minimize(problem_, from);
+  evaluations += cold.evaluations;
+  if (!params_.solver.retry_polish || cold.reason != optim::CmaEsStop::kTargetReached)
+    return cold.best_x;
+  const VecX found = cold.best_x;
+  const double found_f = cold.best_f;
+  const optim::CmaEsResult& polish = params_.solver.carry_covariance
+                                         ? warm_.minimize(problem_, found, shape_)
+                                         : warm_.minimize(problem_, found);
+  evaluations += polish.evaluations;
+  return polish.best_f < found_f ? polish.best_x : found;
 }
 
 // ---------------------------------------------------------------- receding horizon

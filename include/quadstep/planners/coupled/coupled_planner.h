@@ -47,8 +47,11 @@ struct CostParams {
   SoftConstraint terrain_boundary{1.0e3, 5.0e2};
   SoftConstraint reach;
   double terrain_threshold = 0.8;
+  // A foothold above the threshold also violates by distance_gain × its distance to the nearest
+  // cheap cell (ours, 1/m): the direction out of a forbidden band or gap.
+  double distance_gain = 1.0;
   // A foothold's terrain cost is the highest at its centre and ±footprint in x and y, m (ours).
-  double footprint = 0.03;
+  double footprint = 0.0;
   double max_pendulum_length = 0.65;  // ‖x − p‖ upper bound (14), m
   double max_lean = 0.25;             // atan(|x − p|_xy / h) per axis (14), rad
   Vec2 reach_box{0.30, 0.20};         // stance foot offset from its stance-frame point, m
@@ -165,6 +168,14 @@ struct SolverParams {
   // Warm start with the covariance shape the previous cycle's warm run learned (ours; see
   // CoupledPlanner::optimize). Off: every warm run starts from the identity.
   bool carry_covariance = true;
+  // The forward run (CoupledPlanner::optimize) replaces the warm solution when its new footholds
+  // advance further by forward_margin in total (m); it is skipped when the warm solution is
+  // feasible and advances at least forward_skip_lead beyond the forward seed already (ours).
+  double forward_margin = 0.05;
+  double forward_skip_lead = 0.05;
+  // A cold retry stops at its first feasible sample and a warm run polishes from there (ours;
+  // CoupledPlanner::retry). Off: the retry runs to its stagnation stop or generation cap.
+  bool retry_polish = false;
   std::uint64_t seed = 1;
 };
 
@@ -196,6 +207,8 @@ struct CycleWork {
   long warm = 0, cold = 0, forward = 0, forward_cold = 0;  // evaluations
   int cold_runs = 0, forward_runs = 0, forward_cold_runs = 0;
   int slow_cycles = 0;  // half- and zero-speed cycles after an infeasible one
+  // Cycles with an obstacle ahead whose forward run was skipped (SolverParams::forward_skip_lead).
+  int forward_skipped = 0;
   // Cycles whose solution is the forward run's (after its retry), and whose warm run ended
   // infeasible.
   int forward_taken = 0, forward_retry_taken = 0, warm_infeasible = 0;
@@ -211,6 +224,7 @@ struct CycleWork {
     forward_runs += o.forward_runs;
     forward_cold_runs += o.forward_cold_runs;
     slow_cycles += o.slow_cycles;
+    forward_skipped += o.forward_skipped;
   }
 };
 
@@ -239,6 +253,10 @@ class CoupledPlanner {
   const MatX& warm_shape() const { return shape_; }
 
  private:
+  // The cold retry from `from`: its best point; with retry_polish, the warm run's polish of its
+  // first feasible sample. Adds its evaluations to `evaluations`.
+  VecX retry(const VecX& from, long& evaluations);
+
   CoupledParams params_;
   const terrain::TerrainModel& terrain_;
   PreviewProblem problem_;
