@@ -379,6 +379,92 @@ TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
   EXPECT_LT(retries[0], 0.75 * retries[1]);
 }
 
+// distance_gain weights the distance to the nearest cheap cell in the terrain violation (ours):
+// sqrt(Σ (tc − 0.8)² + (gain · d)² + the shin terms). A foothold in the gap violates more with a
+// larger gain, and the gain changes nothing for a plan with no foothold above the threshold.
+TEST(CoupledPlanner, DistanceGainWeightsTheWayOutOfTheGap) {
+  const terrain::TerrainSpec gap = terrain::TerrainSpec::load("gap25");
+  const PreviewStart s = standing(gap, Vec2(0.3, 0.0));
+  VecX in_gap = params().preview.nominal();
+  preview::Rollout ro;
+  preview::rollout(params().preview, s, in_gap, ro);
+  // LF at the stance-frame point of its touch-down CoM, in the gap (as TerrainBoundaryAtEightyPercent).
+  in_gap.segment<2>(Layout::footshift(2)) = preview::foothold_variables(
+      params().preview, Foot::LF, ro[2].end.com_pos.head<2>(), s.feet[idx(Foot::LF)].head<2>(),
+      ro[2].end.com_pos.head<2>() + params().preview.stance[idx(Foot::LF)], 0.0);
+  const VecX on_floor = params().preview.nominal();
+  const PreviewStart s0 = standing(gap);
+  std::array<CostBreakdown, 3> gap_b, floor_b;
+  const std::array<double, 3> gains = {0.0, 1.0, 30.0};
+  for (int i = 0; i < 3; ++i) {
+    CostParams c = params().cost;
+    c.distance_gain = gains[i];
+    PreviewProblem prob(params().preview, c, gap);
+    prob.set_start(s);
+    prob.set_command(Vec2(0.1, 0.0));
+    gap_b[i] = prob.breakdown(in_gap);
+    prob.set_start(s0);
+    floor_b[i] = prob.breakdown(on_floor);
+  }
+  EXPECT_GT(gap_b[0].max_touchdown_cost, 0.8);
+  EXPECT_GT(gap_b[1].terrain_violation, gap_b[0].terrain_violation);
+  EXPECT_GT(gap_b[2].terrain_violation, gap_b[1].terrain_violation);
+  // v² grows by (gain² − 1)·d² from gain 1 to gain: d is the same for both.
+  const double d2 = gap_b[1].terrain_violation * gap_b[1].terrain_violation -
+                    gap_b[0].terrain_violation * gap_b[0].terrain_violation;
+  EXPECT_GT(d2, 0.0);
+  EXPECT_NEAR(gap_b[2].terrain_violation * gap_b[2].terrain_violation,
+              gap_b[0].terrain_violation * gap_b[0].terrain_violation + 900.0 * d2, 1e-9);
+  // The nominal cycle from the start stays on the platform: every gain prices it the same.
+  EXPECT_LE(floor_b[0].max_touchdown_cost, 0.8);
+  EXPECT_EQ(floor_b[0].total, floor_b[1].total);
+  EXPECT_EQ(floor_b[0].total, floor_b[2].total);
+}
+
+// The forward run (CoupledPlanner::optimize) is skipped when the warm solution is feasible and
+// already steps forward_skip_lead further than the forward seed: on the stepping stones that
+// skips forward runs, saves their evaluations, and the course is still planned to the goal with
+// every touch-down below the boundary. Without the rule (an unreachable lead) nothing is skipped.
+TEST(CoupledPlanner, ForwardRunIsSkippedWhenTheWarmSolutionLeads) {
+  const auto t = terrain::TerrainSpec::load("stepping_stones");
+  std::array<CycleWork, 2> work;
+  for (const bool skip : {true, false}) {
+    CoupledParams p = params();
+    if (!skip) p.solver.forward_skip_lead = 1e9;
+    RecedingPlanner rp(p, t, standing(t), t.goal());
+    rp.plan_all();
+    EXPECT_TRUE(rp.reached_goal()) << "skip " << skip;
+    double max_td = 0.0;
+    for (const Touchdown& td : rp.touchdowns()) max_td = std::max(max_td, td.cost);
+    EXPECT_LT(max_td, 0.8) << "skip " << skip;
+    work[skip ? 0 : 1] = rp.work();
+    std::printf("stones skip %d: %d forward runs, %d skipped, %d taken, %ld forward evaluations\n",
+                skip, rp.work().forward_runs, rp.work().forward_skipped,
+                rp.work().forward_taken, rp.work().forward + rp.work().forward_cold);
+  }
+  EXPECT_GT(work[0].forward_skipped, 0);
+  EXPECT_EQ(work[1].forward_skipped, 0);
+  EXPECT_LT(work[0].forward + work[0].forward_cold, work[1].forward + work[1].forward_cold);
+}
+
+// retry_polish (an option, off by default): a cold retry stops at its first feasible sample and
+// a warm run polishes from there. Plan-only gap25 still reaches the goal, and a retry averages
+// fewer evaluations than the cold run's cap (λ_retry · max_generations_retry).
+TEST(CoupledPlanner, PolishedRetryStopsAtItsFirstFeasibleSample) {
+  const auto t = terrain::TerrainSpec::load("gap25");
+  CoupledParams p = params();
+  p.solver.retry_polish = true;
+  RecedingPlanner rp(p, t, standing(t), t.goal());
+  rp.plan_all();
+  EXPECT_TRUE(rp.reached_goal());
+  const CycleWork& w = rp.work();
+  const int runs = w.cold_runs + w.forward_cold_runs;
+  ASSERT_GT(runs, 0);
+  const double per_run = static_cast<double>(w.cold + w.forward_cold) / runs;
+  std::printf("gap25 retry_polish: %d retries, %.0f evaluations each\n", runs, per_run);
+  EXPECT_LT(per_run, static_cast<double>(p.solver.lambda_retry) * p.solver.max_generations_retry);
+}
+
 // Plan-only on the exact terrain of the four obstacle courses: the goal is reached and every
 // touch-down is below the terrain boundary (80 % of the maximum cost). One test per course, so
 // ctest runs them in parallel.
