@@ -202,6 +202,8 @@ solver:
   # distance_gain 30 at seed 1: 55 of 129 forward runs on the stairs, stones and gap25 met this,
   # and none of their solutions was taken. Plan only, seeds 1-3: the stones 567-685 k
   # evaluations → 388-499 k, stairs 478-541 k → 440-541 k, gap25 279-397 k → 296-336 k.
+  # Closed loop: exact 25 of 25 (`quadstep bench --seeds 1,2,3,4,5`, highest touch-down 0.48);
+  # sensed seeds 1-30, gap25 28 of 30 with it and without, the stones 28 of 30 (27 without).
   forward_margin: 0.05
   forward_skip_lead: 0.05
   # A cold retry stops at its first feasible sample, and a warm run (sigma_warm, this cycle's
