@@ -139,10 +139,18 @@ terrain:
       # solver seeds 1-5: 0.06 crossed the stones at 5 of 5 (highest
       # touch-down 0.21 / 0.00 / 0.25 / 0.17 / 0.46) and gap25 at seeds 1, 4, 5; 0.08 (the drop
       # window then) the stones at 5 of 5 (at most 0.002) and gap25 at seeds 2, 4, 5; without the
-      # rule the stones at 4 of 5 and gap25 at 1, 2, 3, 5. Depth 0.01: half a voxel; a ray never
-      # passes below a surface it would have hit.
+      # rule the stones at 4 of 5 and gap25 at 1, 2, 3, 5.
+      # Depth 0 (was 0.01, half a voxel): the test reads the top of the 2 cm voxel the ray
+      # crossed, and a ray that grazes a far edge crosses the hidden columns beyond it through the
+      # surface's own voxel level first, below that level only 2-3 cm further on; with 0.01 the
+      # shadow began there and priced just 3-4 cm of the rim. Measured, closed loop on the sensed
+      # map, solver seeds 1-30 (`quadstep bench --map sensed --course stepping_stones --seeds
+      # 1,...,30`): 0.01 crossed the stones at 28 of 30, both failures a touch-down at exact cost
+      # 1.0 by stone 1's far left corner planned where the map said 0.00; 0 at 30 of 30 (highest
+      # 0.72). gap25 28 of 30 with either (the same two seeds hold on the start platform); flat,
+      # pallet, stairs up 9 of 9 at seeds 1-3 with either.
       shadow_window: 0.06
-      shadow_depth: 0.01
+      shadow_depth: 0.0
 
 loop:
   # The map in the closed loop (include/quadstep/mapping/terrain_pipeline.h, src/eval/scenario.cc).

@@ -136,9 +136,11 @@ TEST(TerrainMap, GapsAndTheirEdgesCostTheMaximum) {
 // at 1.3-1.8 m, single sweeps still leave cheap cells at the goal platform's edges.)
 constexpr double kPlanningRange = 1.2;
 int cheap_edge_cells(const TerrainSpec& t, double shadow_window, bool lowest_voxel = true,
-                     double advance = 0.0, double range = kPlanningRange) {
+                     double advance = 0.0, double range = kPlanningRange,
+                     double shadow_depth = TerrainMapParams{}.cost.shadow_depth) {
   TerrainMapParams p = testing::terrain_params(t);
   p.cost.shadow_window = shadow_window;
+  p.cost.shadow_depth = shadow_depth;
   p.cost.drop_lowest_voxel = lowest_voxel;
   Mapper mp(t);
   mp.map = TerrainMap(p);
@@ -193,6 +195,21 @@ TEST(TerrainMap, StraddledEdgesCostTheMaximum) {
   ASSERT_EQ(TerrainMapParams{}.cost.drop_window, 0.06);  // the exact terrain's
   EXPECT_GT(cheap_edge_cells(t, window, false, 0.5, 1.0), 0);
   EXPECT_EQ(cheap_edge_cells(t, window, true, 0.5, 1.0), 0);
+}
+
+// The shadow test reads the top of the 2 cm voxel a ray crossed. A ray that grazes a far edge
+// crosses the hidden columns beyond it at the surface's own voxel level first and lower only 2-3
+// cm further on, so a shadow depth of half a voxel (0.01, the former setting) started the shadow
+// there. Depth 0 prices more of those rims: one sweep from the start, cells within 1.5 m, 6 cheap
+// cells that the exact terrain forbids against 13 (measured). Closed loop on the sensed stones,
+// seeds 1-30: 30 crossings against 28 (config/mapping.yaml).
+TEST(TerrainMap, ShadowsFromTheSurfaceLevelPriceMoreOfTheHiddenRims) {
+  const TerrainSpec t = TerrainSpec::load("stepping_stones");
+  const double window = TerrainMapParams{}.cost.shadow_window;
+  ASSERT_EQ(TerrainMapParams{}.cost.shadow_depth, 0.0);
+  const int half_voxel = cheap_edge_cells(t, window, true, 0.0, 1.5, 0.01);
+  const int surface = cheap_edge_cells(t, window, true, 0.0, 1.5, 0.0);
+  EXPECT_LT(surface, half_voxel);
 }
 
 TEST(TerrainMap, StairEdgesCostMoreThanTreads) {

@@ -100,7 +100,7 @@ struct TerrainMapParams {
     // the sensor by the edge itself (beside a platform, beyond a stone). Unseen ground without
     // such a ray stays plain unknown (the planner's unknown margin).
     double shadow_window = 0.06;  // [m]
-    double shadow_depth = 0.01;   // [m]
+    double shadow_depth = 0.0;    // [m]
   } cost;
 
   // Reads mapping.terrain.* (throws InputError on a missing or bad value).
