@@ -89,6 +89,18 @@ CourseReport plan_course(const std::string& name, RecedingPlanner** out = nullpt
   return r;
 }
 
+// The nominal cycle from `s` (standing at x 0.3 on gap25) with LF at the stance-frame point of
+// its touch-down CoM: x ≈ 0.63 + travel, in the gap (0.60–0.85).
+VecX lf_in_the_gap(const PreviewStart& s) {
+  VecX x = params().preview.nominal();
+  preview::Rollout ro;
+  preview::rollout(params().preview, s, x, ro);
+  x.segment<2>(Layout::footshift(2)) = preview::foothold_variables(
+      params().preview, Foot::LF, ro[2].end.com_pos.head<2>(), s.feet[idx(Foot::LF)].head<2>(),
+      ro[2].end.com_pos.head<2>() + params().preview.stance[idx(Foot::LF)], 0.0);
+  return x;
+}
+
 TEST(CoupledPlanner, CopViolationIsNeverFeasible) {
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
   PreviewProblem prob(params().preview, params().cost, flat);
@@ -111,14 +123,7 @@ TEST(CoupledPlanner, TerrainBoundaryAtEightyPercent) {
   PreviewStart s = standing(gap, Vec2(0.3, 0.0));
   prob.set_start(s);
   prob.set_command(Vec2(0.1, 0.0));
-  VecX x = params().preview.nominal();
-  // LF at the stance-frame point of its touch-down CoM: x ≈ 0.63 + travel, in the gap (0.60–0.85).
-  preview::Rollout ro;
-  preview::rollout(params().preview, s, x, ro);
-  x.segment<2>(Layout::footshift(2)) = preview::foothold_variables(
-      params().preview, Foot::LF, ro[2].end.com_pos.head<2>(), s.feet[idx(Foot::LF)].head<2>(),
-      ro[2].end.com_pos.head<2>() + params().preview.stance[idx(Foot::LF)], 0.0);
-  const CostBreakdown b = prob.breakdown(x);
+  const CostBreakdown b = prob.breakdown(lf_in_the_gap(s));
   EXPECT_GT(b.max_touchdown_cost, 0.8);
   EXPECT_GT(b.terrain_violation, 0.0);
   EXPECT_FALSE(b.feasible());
@@ -385,13 +390,7 @@ TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
 TEST(CoupledPlanner, DistanceGainWeightsTheWayOutOfTheGap) {
   const terrain::TerrainSpec gap = terrain::TerrainSpec::load("gap25");
   const PreviewStart s = standing(gap, Vec2(0.3, 0.0));
-  VecX in_gap = params().preview.nominal();
-  preview::Rollout ro;
-  preview::rollout(params().preview, s, in_gap, ro);
-  // LF at the stance-frame point of its touch-down CoM, in the gap (as TerrainBoundaryAtEightyPercent).
-  in_gap.segment<2>(Layout::footshift(2)) = preview::foothold_variables(
-      params().preview, Foot::LF, ro[2].end.com_pos.head<2>(), s.feet[idx(Foot::LF)].head<2>(),
-      ro[2].end.com_pos.head<2>() + params().preview.stance[idx(Foot::LF)], 0.0);
+  const VecX in_gap = lf_in_the_gap(s);
   const VecX on_floor = params().preview.nominal();
   const PreviewStart s0 = standing(gap);
   std::array<CostBreakdown, 3> gap_b, floor_b;
