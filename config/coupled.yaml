@@ -92,8 +92,9 @@ cost:
     # falls past the goal (a hind foot tripping on the step up from the last stone) and the
     # `make test` seed 1 (a foothold planned at sensed cost 0.57 on stone 1's rim, exact 1.0);
     # at 20 the exact pallet crossed 3 of 5 (a fall); at 10 and 3 the sensed stones and the
-    # exact pallet lost runs too. Footholds near the threshold need a margin first (the sensed
-    # map places a shadowed far edge ~1 cm out; footprint 0.01 then held sensed gap25 at seed 1).
+    # exact pallet lost runs too. With mapping's shadow_depth 0 the sensed stones at 30 still
+    # crossed 26 of 30 (the same four failures). Footholds near the threshold need a margin
+    # first that keeps the step across the gap short (footprint 0.01 held sensed gap25 at seed 1).
     distance_gain: 1.0
   reach_constraint:         # ours: the foothold region bounds the touch-down only; this keeps
     weight: 10000.0         # every stance foot reachable while the body moves on (leg_ik is
