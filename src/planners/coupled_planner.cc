@@ -795,10 +795,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
       advance(out.x) >= advance(candidates[3]) + sp.forward_skip_lead) {
     ++out.work.forward_skipped;
   } else if (obstacle) {
-    // With carry_covariance it samples from this cycle's warm-run shape.
-    const optim::CmaEsResult& fw = sp.carry_covariance
-                                       ? warm_.minimize(problem_, candidates[3], shape_)
-                                       : warm_.minimize(problem_, candidates[3]);
+    const optim::CmaEsResult& fw = warm_run_from(candidates[3]);
     out.work.forward += fw.evaluations;
     ++out.work.forward_runs;
     VecX fx = fw.best_x;
@@ -832,13 +829,16 @@ VecX CoupledPlanner::retry(const VecX& from, long& evaluations) {
   evaluations += cold.evaluations;
   if (!params_.solver.retry_polish || cold.reason != optim::CmaEsStop::kTargetReached)
     return cold.best_x;
-  const VecX found = cold.best_x;
-  const double found_f = cold.best_f;
-  const optim::CmaEsResult& polish = params_.solver.carry_covariance
-                                         ? warm_.minimize(problem_, found, shape_)
-                                         : warm_.minimize(problem_, found);
+  // (cold_ and warm_ keep their own results: `cold` stays valid.)
+  const optim::CmaEsResult& polish = warm_run_from(cold.best_x);
   evaluations += polish.evaluations;
-  return polish.best_f < found_f ? polish.best_x : found;
+  return polish.best_f < cold.best_f ? polish.best_x : cold.best_x;
+}
+
+const optim::CmaEsResult& CoupledPlanner::warm_run_from(const VecX& x0) {
+  // With carry_covariance it samples from this cycle's warm-run shape.
+  return params_.solver.carry_covariance ? warm_.minimize(problem_, x0, shape_)
+                                         : warm_.minimize(problem_, x0);
 }
 
 // ---------------------------------------------------------------- receding horizon

@@ -256,6 +256,8 @@ class CoupledPlanner {
   // The cold retry from `from`: its best point; with retry_polish, the warm run's polish of its
   // first feasible sample. Adds its evaluations to `evaluations`.
   VecX retry(const VecX& from, long& evaluations);
+  // A warm run (small σ) from x0 after this cycle's warm run: the forward run and the polish.
+  const optim::CmaEsResult& warm_run_from(const VecX& x0);
 
   CoupledParams params_;
   const terrain::TerrainModel& terrain_;
