@@ -611,6 +611,12 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     }
     rpy = trunk.rpy;
     com_z = trunk.com_z;
+    // The four hips and knees first: independent square-root chains the CPU overlaps.
+    FootArray<Vec3> hips, knees;
+    for (int l = 0; l < kNumLegs; ++l) {
+      hips[l] = com3 + R * p_.hip_from_com[l];
+      knees[l] = p_.knee(l, hips[l], feet3[l], heading);
+    }
     for (int l = 0; l < kNumLegs; ++l) {
       const Vec2& f = ph.feet_end[l];
       const Vec2 w = f - c;
@@ -620,8 +626,8 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
         if (v > 0) reach_v2 += v * v;
       }
       if (!std::isfinite(ground_z[l])) continue;  // unknown: the foothold cost already forbids it
-      const Vec3 hip = com3 + R * p_.hip_from_com[l];
-      const Vec3 knee = p_.knee(l, hip, feet3[l], heading);
+      const Vec3& hip = hips[l];
+      const Vec3& knee = knees[l];
       hfe_check(l, R, hip, knee, false);
       // Over the foot's own ground the shin rises from the foot: a vertical gap. Over a raised
       // surface (an edge, higher than the foot's ground by more than the foot's radius) the gap
