@@ -17,11 +17,14 @@ double cheap(const Eigen::Ref<const VecX>& x) {
   return f;
 }
 
-// One generation per iteration; arg 0 = λ (≤ 0: default), arg 1 = bounded.
+// One generation per iteration; arg 0 = λ (≤ 0: default), arg 1 = bounded, arg 2 = generations
+// between eigendecompositions (CmaEsOptions::min_eigen_gap; the coupled planner's warm runs use
+// λ 24 and 8, config/coupled.yaml).
 void BM_CmaEsGeneration(benchmark::State& state) {
   const int n = 26;
   CmaEsOptions opt;
   opt.lambda = static_cast<int>(state.range(0));
+  opt.min_eigen_gap = state.range(2);
   opt.f_tolerance = 0.0;
   opt.sigma_tolerance = 0.0;
   opt.condition_limit = 1e300;
@@ -44,8 +47,10 @@ void BM_CmaEsGeneration(benchmark::State& state) {
       static_cast<double>(state.iterations()) * es.lambda(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_CmaEsGeneration)
-    ->ArgsProduct({{-1, 64, 450, 1850}, {0, 1}})
-    ->ArgNames({"lambda", "bounded"})
+    ->ArgsProduct({{-1, 64, 450, 1850}, {0, 1}, {0}})
+    ->Args({24, 1, 8})
+    ->Args({48, 1, 8})
+    ->ArgNames({"lambda", "bounded", "eigen_gap"})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
