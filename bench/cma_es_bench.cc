@@ -18,8 +18,8 @@ double cheap(const Eigen::Ref<const VecX>& x) {
 }
 
 // One generation per iteration; arg 0 = λ (≤ 0: default), arg 1 = bounded, arg 2 = generations
-// between eigendecompositions (CmaEsOptions::min_eigen_gap; the coupled planner's warm runs use
-// λ 24 and 8, config/coupled.yaml).
+// between eigendecompositions (CmaEsOptions::min_eigen_gap). The coupled planner runs λ 24 (warm
+// and forward runs) and 48 (retries), both with gap 8 (config/coupled.yaml solver.*).
 void BM_CmaEsGeneration(benchmark::State& state) {
   const int n = 26;
   CmaEsOptions opt;
