@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -60,6 +61,52 @@ void BM_CostEvaluation(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_CostEvaluation);
+
+// One generation of λ = 24 candidates (a warm run's: σ = 0.3 of the [0, 10]-scaled boxes
+// around the nominal crawl, stepping stones, standing start) on 1 or 2 threads, every candidate
+// evaluated (evaluate_batch) or by branch and bound for the μ = 12 best
+// (bound_batch and complete_batch, solver.bound_evaluations). Reports the candidates per second
+// and the share completed past its bound.
+void BM_Generation(benchmark::State& state) {
+  const bool bnb = state.range(0) != 0;
+  const int threads = static_cast<int>(state.range(1));
+  const auto t = terrain::TerrainSpec::load("stepping_stones");
+  PreviewProblem prob(params().preview, params().cost, t);
+  prob.set_threads(threads);
+  prob.set_start(standing(t));
+  prob.set_command(Vec2(0.1, 0.0));
+  VecX lo, hi;
+  params().preview.bounds(lo, hi);
+  const VecX x0 = params().preview.nominal();
+  constexpr int kLambda = 24, kGenerations = 64;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01;
+  std::vector<MatX> gens(kGenerations, MatX(x0.size(), kLambda));
+  for (MatX& X : gens)
+    for (int k = 0; k < kLambda; ++k)
+      for (int i = 0; i < x0.size(); ++i)
+        X(i, k) = std::clamp(x0[i] + 0.03 * (hi[i] - lo[i]) * n01(rng), lo[i], hi[i]);
+  const VecX offset = VecX::Zero(kLambda);
+  VecX f(kLambda), lower(kLambda);
+  size_t g = 0;
+  for (auto _ : state) {
+    const MatX& X = gens[g++ % gens.size()];
+    if (bnb) {
+      prob.bound_batch(X, lower);
+      prob.complete_batch(offset, kLambda / 2, f);
+    } else
+      prob.evaluate_batch(X, f);
+    benchmark::DoNotOptimize(f.data());
+  }
+  state.counters["candidates_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * kLambda, benchmark::Counter::kIsRate);
+  state.counters["completed_share"] =
+      static_cast<double>(prob.completed_evaluations()) / prob.evaluations();
+}
+BENCHMARK(BM_Generation)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"branch_and_bound", "threads"})
+    ->Unit(benchmark::kMicrosecond);
 
 // One cycle (6 phases) of CMA-ES, warm and (when infeasible) the cold retry, from the states a
 // receding-horizon walk on flat ground visits (the first 20 replans after the launch). With

@@ -225,6 +225,14 @@ solver:
   # run alone carrying it (the forward run from the identity), the stones still took 3.7-4.0 s.
   # It also lets λ fall from 64 to 24 (above).
   carry_covariance: true
+  # Branch and bound over each generation (ours; PreviewProblem::bound_batch/complete_batch with
+  # optim::CmaEsOptions::branch_and_bound): every candidate first gets a lower bound of its cost
+  # from the rollout alone (CoP, model, MCoT, velocity, foothold costs, reach box), and is
+  # completed (trunk poses, HFE ranges, shin keep-out, distance to a cheap cell) in the order of
+  # that bound only while it can still be among the generation's μ best. CMA-ES reads only those;
+  # its boundary weights take the IQR of the bounds for that of the costs (their ratio: median
+  # 1.00, 10-90 % 0.89-1.02 on the stairs, stones and gap25, plan only, seed 1).
+  bound_evaluations: true
 
 horizon:
   # Commanded speed along the course, m/s: the task (10 cm/s); the paper's Table II speeds

@@ -231,7 +231,10 @@ void add_plan_command(CLI::App& app) {
                                     {"warm_retry", w.cold},
                                     {"forward", w.forward},
                                     {"forward_retry", w.forward_cold},
-                                    {"total", w.warm + w.cold + w.forward + w.forward_cold}};
+                                    {"total", w.warm + w.cold + w.forward + w.forward_cold},
+                                    // of the total, evaluated past their bound
+                                    // (coupled.solver.bound_evaluations)
+                                    {"completed", w.completed}};
     // And how many runs of each kind, and how often a forward solution (after its retry) won.
     j["planning"]["runs"] = {{"warm_infeasible", w.warm_infeasible},
                              {"warm_retry", w.cold_runs},

@@ -185,6 +185,7 @@ void CmaEs::reserve(int lambda_capacity) {
   s_.resize(n_, capacity_);
   x_.resize(n_, capacity_);
   penalty2_.resize(capacity_);
+  lower_.resize(capacity_);
   fit_.resize(capacity_);
   raw_f_.resize(capacity_);
   scratch_.resize(std::max(capacity_, history_capacity_));
@@ -282,24 +283,15 @@ Eigen::Ref<const MatX> CmaEs::ask() {
   return x_.leftCols(lambda_);
 }
 
-void CmaEs::update_boundary_weights(const Eigen::Ref<const VecX>& f) {
-  // IQR of this generation's f values, and its median over the recent history (Δfit).
-  int finite = 0;
-  for (int k = 0; k < lambda_; ++k) {
-    if (std::isfinite(f(k))) scratch_(finite++) = f(k);
-  }
-  if (finite >= 2) {
-    double* first = scratch_.data();
-    const int i1 = (finite - 1) / 4, i3 = (3 * (finite - 1)) / 4;
-    std::nth_element(first, first + i1, first + finite);
-    const double q1 = first[i1];
-    std::nth_element(first, first + i3, first + finite);
-    const double q3 = first[i3];
-    const int len = iqr_history(n_, lambda_);
-    iqr_hist_(iqr_hist_pos_) = q3 - q1;
-    iqr_hist_pos_ = (iqr_hist_pos_ + 1) % std::min(len, history_capacity_);
-    iqr_hist_len_ = std::min(iqr_hist_len_ + 1, std::min(len, history_capacity_));
-  }
+void CmaEs::record_fitness_scale(double scale) {
+  const int len = iqr_history(n_, lambda_);
+  iqr_hist_(iqr_hist_pos_) = scale;
+  iqr_hist_pos_ = (iqr_hist_pos_ + 1) % std::min(len, history_capacity_);
+  iqr_hist_len_ = std::min(iqr_hist_len_ + 1, std::min(len, history_capacity_));
+}
+
+void CmaEs::update_boundary_weights() {
+  // Δfit: the median of the recent generations' fitness scales (IQR of f).
   double dfit = 0.0;
   if (iqr_hist_len_ > 0) {
     for (int h = 0; h < iqr_hist_len_; ++h) scratch_(h) = iqr_hist_(h);
@@ -313,14 +305,12 @@ void CmaEs::update_boundary_weights(const Eigen::Ref<const VecX>& f) {
   for (int i = 0; i < n_; ++i) mean_diag += c_(i, i);
   mean_diag /= n_;
   const double gamma0 = 2.0 * dfit / (sigma_ * sigma_ * mean_diag);
-  bool mean_outside = false;
-  for (int i = 0; i < n_; ++i) mean_outside |= m_(i) < lo_(i) || m_(i) > hi_(i);
   // Set the weights in the first generation; raise them to the current scale whenever the mean
   // is infeasible, and grow them in coordinates where it is clearly infeasible.
   if (!gamma_set_) {
     gamma_.setConstant(gamma0);
     gamma_set_ = true;
-  } else if (mean_outside) {
+  } else if (mean_outside()) {
     const double grow = std::pow(1.1, std::max(1.0, mu_eff_ / (10.0 * n_)));
     const double tol = 3.0 * std::max(1.0, std::sqrt(static_cast<double>(n_)) / mu_eff_);
     for (int i = 0; i < n_; ++i) {
@@ -329,6 +319,57 @@ void CmaEs::update_boundary_weights(const Eigen::Ref<const VecX>& f) {
       if (dist > tol * sigma_ * std::sqrt(c_(i, i))) gamma_(i) *= grow;
     }
   }
+}
+
+void CmaEs::compute_penalties() {
+  double mean_log = 0.0;
+  for (int i = 0; i < n_; ++i) mean_log += std::log(c_(i, i));
+  mean_log /= n_;
+  for (int i = 0; i < n_; ++i) tmp2_(i) = std::exp(0.9 * (std::log(c_(i, i)) - mean_log));
+  for (int k = 0; k < lambda_; ++k) {
+    double pen = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double r = s_(i, k) - std::clamp(s_(i, k), lo_(i), hi_(i));
+      pen += gamma_(i) * r * r / tmp2_(i);
+    }
+    penalty2_(k) = pen;
+  }
+}
+
+// The IQR of the finite values among v(0..λ) (NaN with fewer than two): the boundary weights'
+// fitness scale of a generation, from its values or (branch and bound) from their lower bounds.
+double CmaEs::iqr_of(const Eigen::Ref<const VecX>& v) {
+  int finite = 0;
+  for (int k = 0; k < lambda_; ++k) {
+    if (std::isfinite(v(k))) scratch_(finite++) = v(k);
+  }
+  if (finite < 2) return std::numeric_limits<double>::quiet_NaN();
+  double* first = scratch_.data();
+  const int i1 = (finite - 1) / 4, i3 = (3 * (finite - 1)) / 4;
+  std::nth_element(first, first + i1, first + finite);
+  const double q1 = first[i1];
+  std::nth_element(first, first + i3, first + finite);
+  return first[i3] - q1;
+}
+
+void CmaEs::boundary_penalties(const Eigen::Ref<const VecX>& scale_from) {
+  const double iqr = iqr_of(scale_from);
+  if (std::isfinite(iqr)) record_fitness_scale(iqr);
+  update_boundary_weights();
+  compute_penalties();
+}
+
+bool CmaEs::mean_outside() const {
+  for (int i = 0; i < n_; ++i)
+    if (m_(i) < lo_(i) || m_(i) > hi_(i)) return true;
+  return false;
+}
+
+void CmaEs::sort_by_fitness() {
+  int* ord = order_.data();
+  std::iota(ord, ord + lambda_, 0);
+  std::sort(ord, ord + lambda_,
+            [this](int a, int b) { return fit_(a) < fit_(b) || (fit_(a) == fit_(b) && a < b); });
 }
 
 void CmaEs::tell(const Eigen::Ref<const VecX>& f) {
@@ -347,28 +388,28 @@ void CmaEs::tell(const Eigen::Ref<const VecX>& f) {
     result_.best_x = x_.col(k_best);
   }
 
-  // Ranking fitness: f at the repaired point plus the weighted squared repair distance.
+  // Ranking fitness: f at the repaired point plus the weighted squared repair distance (under
+  // branch and bound, step() already computed the penalties from the bounds).
   for (int k = 0; k < lambda_; ++k) fit_(k) = raw_f_(k);
   if (bounded_) {
-    update_boundary_weights(raw_f_.head(lambda_));
-    double mean_log = 0.0;
-    for (int i = 0; i < n_; ++i) mean_log += std::log(c_(i, i));
-    mean_log /= n_;
-    for (int i = 0; i < n_; ++i) tmp2_(i) = std::exp(0.9 * (std::log(c_(i, i)) - mean_log));
-    for (int k = 0; k < lambda_; ++k) {
-      double pen = 0.0;
-      for (int i = 0; i < n_; ++i) {
-        const double r = s_(i, k) - std::clamp(s_(i, k), lo_(i), hi_(i));
-        pen += gamma_(i) * r * r / tmp2_(i);
-      }
-      penalty2_(k) = pen;
-      fit_(k) += pen;
-    }
+    if (!penalties_ready_) boundary_penalties(raw_f_.head(lambda_));
+    for (int k = 0; k < lambda_; ++k) fit_(k) += penalty2_(k);
   }
+  sort_by_fitness();
   int* ord = order_.data();
-  std::iota(ord, ord + lambda_, 0);
-  std::sort(ord, ord + lambda_,
-            [this](int a, int b) { return fit_(a) < fit_(b) || (fit_(a) == fit_(b) && a < b); });
+  // TolFun's range of this generation: all values, or under branch and bound the μ best (the
+  // others may be bounds).
+  if (penalties_ready_) {
+    double lo = kInf, hi = -kInf;
+    for (int r = 0; r < mu_; ++r) {
+      lo = std::min(lo, raw_f_(ord[r]));
+      hi = std::max(hi, raw_f_(ord[r]));
+    }
+    generation_range_ = hi - lo;
+  } else {
+    generation_range_ = raw_f_.head(lambda_).maxCoeff() - raw_f_.head(lambda_).minCoeff();
+  }
+  penalties_ready_ = false;
 
   // Flat fitness: escape a plateau by enlarging σ (Hansen's purecmaes).
   const int k70 = std::max(0, static_cast<int>(std::ceil(0.7 * lambda_)) - 1);
@@ -499,8 +540,7 @@ CmaEsStop CmaEs::check_termination() {
   const int len = std::min(tolfun_history(n_, lambda_), history_capacity_);
   if (best_hist_len_ >= len) {
     const double hmin = best_hist_.head(len).minCoeff(), hmax = best_hist_.head(len).maxCoeff();
-    const double fmin = raw_f_.head(lambda_).minCoeff(), fmax = raw_f_.head(lambda_).maxCoeff();
-    if (hmax - hmin < opt_.f_tolerance && fmax - fmin < opt_.f_tolerance) {
+    if (hmax - hmin < opt_.f_tolerance && generation_range_ < opt_.f_tolerance) {
       return CmaEsStop::kFTolerance;
     }
   }
@@ -518,7 +558,19 @@ CmaEsStop CmaEs::check_termination() {
 
 CmaEsStop CmaEs::step(Objective& objective) {
   ask();
-  objective.evaluate_batch(x_.leftCols(lambda_), fit_.head(lambda_));
+  const Eigen::Ref<const MatX> X = x_.leftCols(lambda_);
+  if (opt_.branch_and_bound && objective.bound_batch(X, lower_.head(lambda_))) {
+    // Branch and bound: the boundary weights from the bounds' IQR (Hansen's rule reads the
+    // values' IQR), so each candidate's penalty, its ranking offset, is known before the rest.
+    if (bounded_)
+      boundary_penalties(lower_.head(lambda_));
+    else
+      penalty2_.head(lambda_).setZero();
+    penalties_ready_ = true;
+    objective.complete_batch(penalty2_.head(lambda_), mu_, fit_.head(lambda_));
+  } else {
+    objective.evaluate_batch(X, fit_.head(lambda_));
+  }
   tell(fit_.head(lambda_));
   return stop_;
 }

@@ -6,7 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <linux/futex.h>
 #include <sys/syscall.h>
@@ -34,6 +37,7 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   o.max_restarts = cold ? p.solver.retry_restarts : 0;
   o.preallocate_restarts = true;
   o.min_eigen_gap = p.solver.min_eigen_gap;
+  o.branch_and_bound = p.solver.bound_evaluations;
   // Feasible below the smallest offset: any violated soft constraint adds more than its offset.
   const CostParams& c = p.cost;
   o.stagnation_level =
@@ -257,6 +261,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.stagnation_generations_retry = cfg.get<long>(s + "stagnation_generations_retry");
   p.solver.stagnation_tolerance = cfg.get_positive(s + "stagnation_tolerance");
   p.solver.carry_covariance = cfg.get<bool>(s + "carry_covariance");
+  p.solver.bound_evaluations = cfg.get<bool>(s + "bound_evaluations");
   p.solver.forward_margin = cfg.get<double>(s + "forward_margin");
   p.solver.forward_skip_lead = cfg.get<double>(s + "forward_skip_lead");
   p.solver.retry_polish = cfg.get<bool>(s + "retry_polish");
@@ -337,6 +342,70 @@ bool yield_while_equal(const std::atomic<std::uint32_t>& word, std::uint32_t val
   return word.load(std::memory_order_acquire) != value;
 }
 
+// Branch and bound's state for one generation (bound_batch, then complete_batch), shared by the
+// two threads: each candidate's partial cost, bound and key (bound + offset), the order of the
+// keys (each thread sorts them itself, the same way), and the μ smallest keys of the completed
+// candidates with their smallest cost. A candidate whose key is above the μ-th of those (and
+// whose bound is above their best cost) cannot be among the μ best or be the best: the μ-th
+// smallest key of a subset of the completed ones is at least that of all of them, so the test is
+// safe with any value published so far, and the μ best are the same whatever the order and the
+// threads. The shared counters each have their own cache line, and what a candidate hands over
+// to the thread that completes it is its compact PartialCost (0.5 kB; handing over the 2.1 kB
+// rollout made BM_Generation 10 % slower on two threads).
+struct PreviewProblem::BranchAndBound {
+  std::vector<PartialCost> partial;
+  std::vector<double> key, best_keys;
+  std::array<std::vector<int>, 2> order;  // per thread
+  int mu = 0, kept = 0;                   // μ; keys in best_keys (at most μ)
+  const double* data = nullptr;
+  Eigen::Index rows = 0, stride = 0, cols = 0;
+  const double* offset = nullptr;
+  double* out = nullptr;
+  std::vector<double> bound;  // each candidate's cost bound
+  alignas(64) std::atomic<Eigen::Index> next_rest{0};  // the next position to claim
+  // The μ-th smallest completed key (+inf until μ are completed) and the smallest completed cost,
+  // published under `lock` by completed(), read without it by behind().
+  alignas(64) std::atomic<double> threshold{0}, best_cost{0};
+  std::atomic_flag lock = ATOMIC_FLAG_INIT;
+
+  // Sizes the buffers for `n` candidates (allocates only when n exceeds every earlier batch).
+  void prepare_bounds(Eigen::Index n) {
+    if (static_cast<Eigen::Index>(key.size()) < n) {
+      partial.resize(n);
+      bound.resize(n);
+      key.resize(n);
+      best_keys.resize(n);
+      for (auto& o : order) o.resize(n);
+    }
+    cols = n;
+  }
+  void prepare_rest(int mu_) {
+    mu = std::clamp(mu_, 1, static_cast<int>(cols));
+    kept = 0;
+    threshold.store(std::numeric_limits<double>::infinity(), std::memory_order_relaxed);
+    best_cost.store(std::numeric_limits<double>::infinity(), std::memory_order_relaxed);
+    next_rest.store(0, std::memory_order_relaxed);
+  }
+  bool behind(Eigen::Index k) const {
+    return key[k] > threshold.load(std::memory_order_relaxed) &&
+           bound[k] > best_cost.load(std::memory_order_relaxed);
+  }
+  // A completed candidate: its cost, and its key into the sorted μ smallest.
+  void completed(double cost, double k) {
+    if (std::isnan(k)) k = std::numeric_limits<double>::infinity();  // NaN ranks worst
+    while (lock.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
+    if (cost < best_cost.load(std::memory_order_relaxed))
+      best_cost.store(cost, std::memory_order_relaxed);
+    if (kept < mu || k < best_keys[mu - 1]) {
+      int i = kept < mu ? kept++ : mu - 1;  // when full, the largest key drops out
+      for (; i > 0 && best_keys[i - 1] > k; --i) best_keys[i] = best_keys[i - 1];
+      best_keys[i] = k;
+      if (kept == mu) threshold.store(best_keys[mu - 1], std::memory_order_relaxed);
+    }
+    lock.clear(std::memory_order_release);
+  }
+};
+
 // The worker of evaluate_batch: its own problem and one job at a time (a generation's columns).
 // Both threads claim the columns one by one from a shared counter, so neither waits for the
 // other's share: a thread that drew cheap candidates takes more of them (on the obstacle courses
@@ -376,6 +445,36 @@ struct PreviewProblem::Worker {
       out[k] = pb.evaluate(X.col(k));
     return count;
   }
+  // A bound job on thread `t` (0 the caller, 1 the worker) of `threads`: the bounds of a fixed
+  // share of the candidates (a bound is short; claiming them one by one cost more). Returns how
+  // many.
+  static long drain_bounds(BranchAndBound& R, PreviewProblem& pb, int t, int threads) {
+    const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(R.data, R.rows, R.cols,
+                                                            Eigen::OuterStride<>(R.stride));
+    const Eigen::Index half = (R.cols + 1) / 2;
+    const Eigen::Index b0 = threads == 1 ? 0 : t * half, b1 = threads == 1 || t == 1 ? R.cols : half;
+    for (Eigen::Index k = b0; k < b1; ++k) R.out[k] = R.bound[k] = pb.cost_bound(X.col(k), R.partial[k]);
+    return b1 - b0;
+  }
+  // A completion job on thread `t`: its own order of the keys, then the rests of the candidates
+  // it claims in that order, unless the bounds show one behind the head. Returns how many it
+  // completed.
+  static long drain_rest(BranchAndBound& R, PreviewProblem& pb, int t) {
+    int* ord = R.order[t].data();
+    std::iota(ord, ord + R.cols, 0);
+    std::sort(ord, ord + R.cols,
+              [&R](int a, int b) { return R.key[a] < R.key[b] || (R.key[a] == R.key[b] && a < b); });
+    long completed = 0;
+    for (Eigen::Index j; (j = R.next_rest.fetch_add(1, std::memory_order_relaxed)) < R.cols;) {
+      const int k = ord[j];
+      if (R.behind(k)) continue;
+      const double f = pb.cost_rest(R.partial[k]);
+      R.out[k] = f;
+      ++completed;
+      R.completed(f, f + R.offset[k]);
+    }
+    return completed;
+  }
   // Sleeps on `word` until it differs from `value`, announcing the sleep in `sleeping` first.
   static void sleep_until_changed(const std::atomic<std::uint32_t>& word, std::uint32_t value,
                                   std::atomic<std::uint32_t>& sleeping,
@@ -398,7 +497,18 @@ struct PreviewProblem::Worker {
         sleep_until_changed(posted, seen, worker_sleeping, kIdleTimeout);
       if (quit.load()) return;
       seen = posted.load();
-      done = drain(problem);
+      switch (mode) {
+        case Mode::kEvaluate:
+          done = done_completed = drain(problem);
+          break;
+        case Mode::kBound:
+          done = drain_bounds(*bnb, problem, 1, 2);
+          done_completed = 0;
+          break;
+        case Mode::kComplete:
+          done = 0;
+          done_completed = drain_rest(*bnb, problem, 1);
+      }
       finished.store(seen);
       wake_if_sleeping(finished, caller_sleeping);
     }
@@ -413,7 +523,11 @@ struct PreviewProblem::Worker {
   const double* data = nullptr;
   Eigen::Index rows = 0, stride = 0, cols = 0;
   double* out = nullptr;
-  long done = 0;        // columns the worker evaluated in its last job
+  // The job: every column (evaluate_batch), or branch and bound's bounds or completions.
+  enum class Mode { kEvaluate, kBound, kComplete } mode = Mode::kEvaluate;
+  BranchAndBound* bnb = nullptr;  // branch and bound's state
+  long done = 0;             // columns the worker evaluated or bounded in its last job
+  long done_completed = 0;   // columns it evaluated in full
   int serial_left = 0;  // generations still to run serially after a stall (caller's thread)
   std::thread thread;  // last: starts after the members above exist
 };
@@ -441,6 +555,7 @@ void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<
   w->stride = X.outerStride();
   w->cols = n;
   w->out = f.data();
+  w->mode = Worker::Mode::kEvaluate;
   w->next.store(0, std::memory_order_relaxed);
   const std::uint32_t job = w->posted.load() + 1;
   w->posted.store(job);
@@ -452,10 +567,67 @@ void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<
   if (!yield_while_equal(w->finished, job - 1, Worker::kJobSpins))
     Worker::sleep_until_changed(w->finished, job - 1, w->caller_sleeping, Worker::kJobTimeout);
   evaluations_ += w->done;
+  completed_ += w->done;
   // Waiting here for longer than a whole generation takes means the worker lost its core
   // (another process on the machine) in the middle of an evaluation: go serial for a while.
   if (std::chrono::steady_clock::now() - wait_start > Worker::kStall)
     w->serial_left = Worker::kSerialGenerations;
+}
+
+// Posts a branch-and-bound job to the worker, does this thread's part, waits for the worker's
+// (as evaluate_batch, with its stall fallback). Returns {columns bounded, completed} here and there.
+std::pair<long, long> PreviewProblem::run_bnb_job(bool bounds) {
+  BranchAndBound& R = *bnb_;
+  Worker* const w = worker_.get();
+  if (!w || R.cols < 2 || w->serial_left > 0) {
+    if (w && w->serial_left > 0 && !bounds) --w->serial_left;
+    if (bounds) return {Worker::drain_bounds(R, *this, 0, 1), 0};
+    return {0, Worker::drain_rest(R, *this, 0)};
+  }
+  if (bounds) {
+    w->problem.set_start(start_);
+    w->problem.set_command(command_);
+  }
+  w->bnb = &R;
+  w->mode = bounds ? Worker::Mode::kBound : Worker::Mode::kComplete;
+  const std::uint32_t job = w->posted.load() + 1;
+  w->posted.store(job);
+  Worker::wake_if_sleeping(w->posted, w->worker_sleeping);
+  const long mine = bounds ? Worker::drain_bounds(R, *this, 0, 2) : Worker::drain_rest(R, *this, 0);
+  const auto wait_start = std::chrono::steady_clock::now();
+  if (!yield_while_equal(w->finished, job - 1, Worker::kJobSpins))
+    Worker::sleep_until_changed(w->finished, job - 1, w->caller_sleeping, Worker::kJobTimeout);
+  if (std::chrono::steady_clock::now() - wait_start > Worker::kStall)
+    w->serial_left = Worker::kSerialGenerations;
+  return bounds ? std::pair<long, long>{mine + w->done, 0}
+                : std::pair<long, long>{0, mine + w->done_completed};
+}
+
+bool PreviewProblem::bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> lower) {
+  if (!bnb_) bnb_ = std::make_unique<BranchAndBound>();
+  BranchAndBound& R = *bnb_;
+  R.prepare_bounds(X.cols());
+  R.data = X.data();
+  R.rows = X.rows();
+  R.stride = X.outerStride();
+  R.out = lower.data();
+  evaluations_ += run_bnb_job(true).first;
+  return true;
+}
+
+void PreviewProblem::complete_batch(const Eigen::Ref<const VecX>& offset, int mu,
+                                    Eigen::Ref<VecX> f) {
+  BranchAndBound& R = *bnb_;
+  R.prepare_rest(mu);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < R.cols; ++k) {
+    f(k) = R.bound[k];
+    const double key = R.bound[k] + offset(k);
+    R.key[k] = std::isnan(key) ? inf : key;  // NaN ranks worst (and keeps the sort valid)
+  }
+  R.offset = offset.data();
+  R.out = f.data();
+  completed_ += run_bnb_job(false).second;
 }
 
 CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {
@@ -464,34 +636,37 @@ CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {
   return b;
 }
 
-template <bool kDetail>
-double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* detail) {
-  ++evaluations_;
+// The total (9) of the terms in `pc`: monotone in each, so a part of the violations gives a lower
+// bound of the total with them all.
+double PreviewProblem::total_cost(const PartialCost& pc) const {
+  return c_.velocity * pc.velocity + c_.cot * pc.cot + c_.terrain * pc.terrain +
+         c_.cop.cost(std::sqrt(pc.cop_v2)) + c_.model.cost(std::sqrt(pc.model_v2)) +
+         c_.terrain_boundary.cost(std::sqrt(pc.terrain_v2)) + c_.reach.cost(std::sqrt(pc.reach_v2));
+}
+
+double PreviewProblem::cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& pc) {
   preview::rollout(p_, start_, x, work_);
   const double yaw = start_.rpy.z();
   const double cy = std::cos(yaw), sy = std::sin(yaw);
   const double r = p_.stability_margin;
   const double h = p_.body_height;
-  double total_time = 0.0, cot = 0.0, terrain = 0.0;
-  double cop_v2 = 0.0, model_v2 = 0.0, terrain_v2 = 0.0, reach_v2 = 0.0;
-  double max_td = 0.0, min_margin = std::numeric_limits<double>::infinity();
+  pc.total_time = pc.cot = pc.terrain = 0.0;
+  pc.cop_v2 = pc.model_v2 = pc.terrain_v2 = pc.reach_v2 = 0.0;
+  pc.max_td = 0.0;
+  pc.min_margin = std::numeric_limits<double>::infinity();
   std::array<double, 4> margins;
-  // Ground under each foot (the start of its shin): the start feet are sphere centres; a new
-  // foothold's ground is looked up at its touch-down below.
-  std::array<double, kNumLegs> ground_z;
-  for (int l = 0; l < kNumLegs; ++l) ground_z[l] = start_.feet[l].z() - p_.foot_radius;
-  // The feet (sphere centres) and the trunk attitude at each phase end, as append_phase will
-  // execute them: the hips, and so the knees of the shin keep-out, follow the trunk's pitch and
-  // height (on the stairs a pitched-up trunk lowers the hind hips and pushes their knees forward).
-  FootArray<Vec3> feet3 = start_.feet;
-  Vec3 rpy = start_.rpy;
-  double com_z = start_.com_pos.z();
-  const Vec2 heading(cy, sy);
 
   for (int i = 0; i < kNumSlots; ++i) {
     const preview::PhaseRollout& ph = work_[i];
+    PhaseSummary& sum = pc.phases[i];
+    sum.duration = ph.duration;
+    sum.swing = ph.swing;
+    sum.foothold_cost = 0.0;
     if (ph.duration <= 1e-9) continue;
-    total_time += ph.duration;
+    sum.com_start = ph.start.com_pos.head<2>();
+    sum.com_end = ph.end.com_pos.head<2>();
+    if (ph.swing >= 0) sum.foothold = ph.feet_end[ph.swing];
+    pc.total_time += ph.duration;
     FootArray<bool> stance{true, true, true, true};
     if (ph.swing >= 0) stance[ph.swing] = false;
 
@@ -503,8 +678,8 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       const Vec2 q = (e == 0 ? ph.start.cop : ph.end.cop).head<2>();
       const int n = support.margins(q, margins);
       for (int k = 0; k < n; ++k) {
-        min_margin = std::min(min_margin, margins[k]);
-        if (margins[k] < r) cop_v2 += (r - margins[k]) * (r - margins[k]);
+        pc.min_margin = std::min(pc.min_margin, margins[k]);
+        if (margins[k] < r) pc.cop_v2 += (r - margins[k]) * (r - margins[k]);
       }
     }
 
@@ -512,31 +687,30 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     const Vec2 d = ph.end.com_pos.head<2>() - ph.end.cop.head<2>();
     const double len = std::sqrt(h * h + d.squaredNorm());
     if (len > c_.max_pendulum_length)
-      model_v2 += (len - c_.max_pendulum_length) * (len - c_.max_pendulum_length);
+      pc.model_v2 += (len - c_.max_pendulum_length) * (len - c_.max_pendulum_length);
     const double dx_h = cy * d.x() + sy * d.y(), dy_h = -sy * d.x() + cy * d.y();
     // (atan only past the bound: tan is monotonic, tan_max_lean_ = tan(max_lean).)
     for (double ratio : {std::abs(dx_h) / h, std::abs(dy_h) / h})
       if (ratio > tan_max_lean_) {
         const double lean = std::atan(ratio);
-        if (lean > c_.max_lean) model_v2 += (lean - c_.max_lean) * (lean - c_.max_lean);
+        if (lean > c_.max_lean) pc.model_v2 += (lean - c_.max_lean) * (lean - c_.max_lean);
       }
 
     // (11): point-mass MCoT of the phase, K / (m g d) = ½‖ẋ‖² / (g d).
     const double dist =
         std::max((ph.end.com_pos.head<2>() - ph.start.com_pos.head<2>()).norm(), 0.01);
-    cot += 0.5 * ph.end.com_vel.head<2>().squaredNorm() / (p_.gravity * dist);
+    pc.cot += 0.5 * ph.end.com_vel.head<2>().squaredNorm() / (p_.gravity * dist);
 
     // (12) and the terrain boundary: the cost of the new foothold; above the threshold (80 % of
-    // the maximum) it is a soft-constraint violation.
-    const Vec3 liftoff = ph.swing >= 0 ? feet3[ph.swing] : Vec3::Zero();
+    // the maximum) it is a soft-constraint violation (its distance to a cheap cell: below).
+    const Vec2 c = ph.end.com_pos.head<2>();
     if (ph.swing >= 0) {
       const Vec2& f = ph.feet_end[ph.swing];
       // The foothold region (34 × 28 cm, Fig. 7) around the stance frame of the touch-down CoM:
       // a bound of the variables for the authors' footshift, a reach violation for the step.
       if (p_.foothold_variable == preview::PreviewParams::FootholdVariable::kLiftoff)
-        reach_v2 += preview::region_excess(p_, static_cast<Foot>(ph.swing),
-                                           ph.end.com_pos.head<2>(), f, yaw)
-                        .squaredNorm();
+        pc.reach_v2 += preview::region_excess(p_, static_cast<Foot>(ph.swing), c, f, yaw)
+                           .squaredNorm();
       // The cost of the foot's footprint: the highest over its centre and ±footprint in x and y
       // (ours: the foot sphere's radius plus the swing's tracking error lands it there).
       const double e = c_.footprint;
@@ -544,14 +718,61 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       if (e > 0.0)
         for (const Vec2& o : {Vec2(e, 0), Vec2(-e, 0), Vec2(0, e), Vec2(0, -e)})
           tc = std::max(tc, terrain_.cost(f.x() + o.x(), f.y() + o.y()));
-      terrain += tc;
-      max_td = std::max(max_td, tc);
-      if (tc > c_.terrain_threshold) {
-        // Plus the distance to the nearest cheap cell (ours): a direction out of a plateau, weighted
-        // so that a centimetre outweighs the cost terms' differences between the candidates.
+      sum.foothold_cost = tc;
+      pc.terrain += tc;
+      pc.max_td = std::max(pc.max_td, tc);
+      if (tc > c_.terrain_threshold)
+        pc.terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold);
+    }
+    // Leg reach (ours): every foot at the phase end within a box around its stance-frame point
+    // (the foothold region bounds only the touch-down; the body keeps moving afterwards).
+    for (int l = 0; l < kNumLegs; ++l) {
+      const Vec2 w = ph.feet_end[l] - c;
+      const Vec2 off = Vec2(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()) - p_.stance[l];
+      for (int a = 0; a < 2; ++a) {
+        const double v = std::abs(off[a]) - c_.reach_box[a];
+        if (v > 0) pc.reach_v2 += v * v;
+      }
+    }
+  }
+
+  // (10): the average velocity over the horizon against the command.
+  const Vec2 travel = work_[kNumSlots - 1].end.com_pos.head<2>() - start_.com_pos.head<2>();
+  const Vec2 avg = pc.total_time > 0 ? Vec2(travel / pc.total_time) : Vec2::Zero();
+  pc.velocity = (command_ - avg).squaredNorm();
+  return total_cost(pc);
+}
+
+double PreviewProblem::cost_rest(PartialCost& pc) const {
+  const double yaw = start_.rpy.z();
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  // Ground under each foot (the start of its shin): the start feet are sphere centres; a new
+  // foothold's ground is looked up at its touch-down below.
+  std::array<double, kNumLegs> ground_z;
+  for (int l = 0; l < kNumLegs; ++l) ground_z[l] = start_.feet[l].z() - p_.foot_radius;
+  // The feet (sphere centres) and the trunk attitude at each phase end, as append_phase will
+  // execute them: the hips, and so the knees of the shin keep-out, follow the trunk's pitch and
+  // height (on the stairs a pitched-up trunk lowers the hind hips and pushes their knees forward).
+  FootArray<Vec3> feet3 = start_.feet;
+  Vec3 rpy = start_.rpy;
+  double com_z = start_.com_pos.z();
+  const Vec2 heading(cy, sy);
+  double& terrain_v2 = pc.terrain_v2;
+  double& reach_v2 = pc.reach_v2;
+
+  for (int i = 0; i < kNumSlots; ++i) {
+    const PhaseSummary& ph = pc.phases[i];
+    if (ph.duration <= 1e-9) continue;
+    const Vec3 liftoff = ph.swing >= 0 ? feet3[ph.swing] : Vec3::Zero();
+    if (ph.swing >= 0) {
+      const Vec2& f = ph.foothold;
+      if (ph.foothold_cost > c_.terrain_threshold) {
+        // A foothold above the threshold also violates by its distance to the nearest cheap
+        // cell (ours): a direction out of a plateau, weighted so that a centimetre outweighs the
+        // cost terms' differences between the candidates.
         const double dist =
             c_.distance_gain * distance_to_cheap(terrain_, f.x(), f.y(), c_.terrain_threshold);
-        terrain_v2 += (tc - c_.terrain_threshold) * (tc - c_.terrain_threshold) + dist * dist;
+        terrain_v2 += dist * dist;
       }
       // Touch-down shin keep-out (ours, see CostParams): the terrain on the shin's side of the
       // new foothold (ahead of a hind foot, behind a front one) rises at most shin_step.
@@ -568,11 +789,9 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       }
     }
 
-    // Leg reach (ours): every foot at the phase end within a box around its stance-frame point
-    // (the foothold region bounds only the touch-down; the body keeps moving afterwards).
     // Shin keep-out (ours, see CostParams): every foot's shin, foot → knee, above the terrain,
     // with the knee from the predicted trunk pose.
-    const Vec2 c = ph.end.com_pos.head<2>();
+    const Vec2 c = ph.com_end;
     const double t_move = ph.swing >= 0 ? ph.duration - p_.load_transfer : ph.duration;
     const preview::PreviewParams::TrunkEnd trunk = p_.trunk_end(feet3, c, rpy, t_move, heading);
     const Mat3& R = trunk.R;
@@ -600,7 +819,7 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
         const double sz =
             tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);  // height quintic
         const double a = tau * t_move / ph.duration;  // the CoM's share of the phase
-        const Vec2 com_xy = ph.start.com_pos.head<2>() + a * (c - ph.start.com_pos.head<2>());
+        const Vec2 com_xy = ph.com_start + a * (c - ph.com_start);
         const double att = tau * tau * (3.0 - 2.0 * tau);
         const Vec3 rpy_t = rpy + att * (trunk.rpy - rpy);
         const Mat3 Rt = rpy_to_matrix(rpy_t.x(), rpy_t.y(), cy, sy);
@@ -618,13 +837,6 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
       knees[l] = p_.knee(l, hips[l], feet3[l], heading);
     }
     for (int l = 0; l < kNumLegs; ++l) {
-      const Vec2& f = ph.feet_end[l];
-      const Vec2 w = f - c;
-      const Vec2 off = Vec2(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()) - p_.stance[l];
-      for (int a = 0; a < 2; ++a) {
-        const double v = std::abs(off[a]) - c_.reach_box[a];
-        if (v > 0) reach_v2 += v * v;
-      }
       if (!std::isfinite(ground_z[l])) continue;  // unknown: the foothold cost already forbids it
       const Vec3& hip = hips[l];
       const Vec3& knee = knees[l];
@@ -666,27 +878,26 @@ double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* deta
     }
   }
 
-  // (10): the average velocity over the horizon against the command.
-  const Vec2 travel = work_[kNumSlots - 1].end.com_pos.head<2>() - start_.com_pos.head<2>();
-  const Vec2 avg = total_time > 0 ? Vec2(travel / total_time) : Vec2::Zero();
-  const double velocity = (command_ - avg).squaredNorm();
+  return total_cost(pc);
+}
 
-  const double cop_v = std::sqrt(cop_v2), model_v = std::sqrt(model_v2);
-  const double terrain_v = std::sqrt(terrain_v2), reach_v = std::sqrt(reach_v2);
-  const double total = c_.velocity * velocity + c_.cot * cot + c_.terrain * terrain +
-                       c_.cop.cost(cop_v) + c_.model.cost(model_v) +
-                       c_.terrain_boundary.cost(terrain_v) + c_.reach.cost(reach_v);
+template <bool kDetail>
+double PreviewProblem::cost(const Eigen::Ref<const VecX>& x, CostBreakdown* detail) {
+  ++evaluations_;
+  ++completed_;
+  cost_bound(x, scratch_);
+  const double total = cost_rest(scratch_);
   if constexpr (kDetail) {
-    detail->velocity = velocity;
-    detail->cot = cot;
-    detail->terrain = terrain;
-    detail->cop_violation = cop_v;
-    detail->model_violation = model_v;
-    detail->terrain_violation = terrain_v;
-    detail->reach_violation = reach_v;
+    detail->velocity = scratch_.velocity;
+    detail->cot = scratch_.cot;
+    detail->terrain = scratch_.terrain;
+    detail->cop_violation = std::sqrt(scratch_.cop_v2);
+    detail->model_violation = std::sqrt(scratch_.model_v2);
+    detail->terrain_violation = std::sqrt(scratch_.terrain_v2);
+    detail->reach_violation = std::sqrt(scratch_.reach_v2);
     detail->total = total;
-    detail->max_touchdown_cost = max_td;
-    detail->min_cop_margin = min_margin;
+    detail->max_touchdown_cost = scratch_.max_td;
+    detail->min_cop_margin = scratch_.min_margin;
   }
   return total;
 }
@@ -715,7 +926,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   problem_.set_start(start);
   problem_.set_command(command);
   CycleResult out;
-  const long e0 = problem_.evaluations();
+  const long e0 = problem_.evaluations(), c0 = problem_.completed_evaluations();
   // Warm start: the previous solution as the mean (it is indexed by schedule slot, so the
   // receding horizon's shift is implicit), or the heuristic crawl if that is better; small σ.
   const VecX seed = heuristic_seed(params_.preview, start, command, x0);
@@ -822,6 +1033,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   }
   out.feasible = out.cost.feasible();
   out.evaluations = problem_.evaluations() - e0;
+  out.work.completed = problem_.completed_evaluations() - c0;
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }

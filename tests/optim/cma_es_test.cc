@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -302,6 +303,86 @@ TEST(CmaEs, AskTellMatchesStep) {
   EXPECT_EQ(a.sigma(), b.sigma());
 }
 
+// --- Branch and bound: an objective that bounds the worse candidates. ---
+
+// Bounds every candidate by f − `gap` (so the bounds' IQR is that of f), then completes exactly
+// the head (the μ smallest f + offset and the smallest f) and leaves every other candidate at a
+// lower bound halfway between its value and the head's limits, as a branch-and-bound objective
+// may (Objective::bound_batch, complete_batch).
+template <typename F>
+class BoundingObjective final : public Objective {
+ public:
+  BoundingObjective(F f, double gap) : f_(f), gap_(gap) {}
+  double evaluate(const Eigen::Ref<const VecX>& x) override { return f_(x); }
+  bool bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> lower) override {
+    exact_.resize(X.cols());
+    for (int k = 0; k < X.cols(); ++k) {
+      exact_[k] = f_(X.col(k));
+      lower(k) = exact_[k] - gap_;
+    }
+    return true;
+  }
+  void complete_batch(const Eigen::Ref<const VecX>& offset, int mu, Eigen::Ref<VecX> f) override {
+    ++generations;
+    const int n = static_cast<int>(exact_.size());
+    std::vector<double> key(n);
+    for (int k = 0; k < n; ++k) key[k] = exact_[k] + offset(k);
+    std::vector<double> sorted = key;
+    std::nth_element(sorted.begin(), sorted.begin() + (mu - 1), sorted.end());
+    const double threshold = sorted[mu - 1];
+    const double f_min = *std::min_element(exact_.begin(), exact_.end());
+    for (int k = 0; k < n; ++k) {
+      f(k) = exact_[k];
+      if (key[k] <= threshold || exact_[k] <= f_min) continue;
+      const double limit = std::max(threshold - offset(k), f_min);
+      f(k) = limit + 0.5 * (exact_[k] - limit);  // ≤ f, and still behind the head
+      ++bounded;
+    }
+  }
+  long generations = 0, bounded = 0;
+
+ private:
+  F f_;
+  double gap_;
+  std::vector<double> exact_;
+};
+
+// Under branch_and_bound the update reads only the head of each generation, and the boundary
+// weights the IQR of the bounds: with bounds f − 3 (the same IQR) and every candidate outside the
+// head left at a bound, the runs equal Hansen's with every value exact, bit for bit, on a bounded
+// Rosenbrock (its optimum outside the box) and an unbounded ellipsoid, restarts included; about
+// half the candidates were left at their bounds.
+TEST(CmaEs, BranchAndBoundEqualsTheExactRun) {
+  for (const bool box : {true, false}) {
+    const int n = 10;
+    CmaEsOptions opt;
+    opt.seed = 5;
+    opt.sigma0 = box ? 2.0 : 0.5;
+    opt.max_generations = 400;
+    opt.max_restarts = 1;
+    if (box) {
+      opt.lower = VecX::Constant(n, -2.0);
+      opt.upper = VecX::Constant(n, 0.5);  // the optimum (1, ..., 1) is outside
+    }
+    double (*f)(const Eigen::Ref<const VecX>&) = box ? rosenbrock : ellipsoid;
+    FunctionObjective<double(const Eigen::Ref<const VecX>&)> exact(*f);
+    BoundingObjective<double (*)(const Eigen::Ref<const VecX>&)> bounding(f, 3.0);
+    CmaEs a(n, opt);
+    opt.branch_and_bound = true;
+    CmaEs b(n, opt);
+    const CmaEsResult ra = a.minimize(exact, VecX::Constant(n, -1.0));
+    const CmaEsResult rb = b.minimize(bounding, VecX::Constant(n, -1.0));
+    EXPECT_EQ(ra.best_f, rb.best_f) << box;
+    EXPECT_EQ(ra.best_x, rb.best_x) << box;
+    EXPECT_EQ(ra.generations, rb.generations) << box;
+    EXPECT_EQ(ra.restarts, rb.restarts) << box;
+    EXPECT_EQ(a.mean(), b.mean()) << box;
+    EXPECT_EQ(a.sigma(), b.sigma()) << box;
+    EXPECT_EQ(bounding.generations, ra.generations) << box;
+    EXPECT_GT(bounding.bounded, ra.evaluations / 3) << box;
+  }
+}
+
 // --- Termination and restarts. ---
 
 TEST(CmaEs, TerminationCriteria) {
@@ -472,6 +553,28 @@ TEST(CmaEs, StepDoesNotAllocate) {
       EXPECT_EQ(allocations.count(), 0);
     }
   }
+  // Branch and bound (bound_batch, complete_batch) on the planner's size, bounded: the bounds and
+  // the penalties before the completion reuse the buffers too.
+  struct Bounding final : Objective {
+    VecX exact = VecX::Zero(64);
+    double evaluate(const Eigen::Ref<const VecX>& x) override { return ellipsoid(x) + x.sum(); }
+    bool bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> lower) override {
+      for (int k = 0; k < X.cols(); ++k) lower(k) = (exact(k) = evaluate(X.col(k))) - 1.0;
+      return true;
+    }
+    void complete_batch(const Eigen::Ref<const VecX>&, int, Eigen::Ref<VecX> f) override {
+      f = exact.head(f.size());
+    }
+  } bounding;
+  CmaEsOptions opt;
+  opt.branch_and_bound = true;
+  opt.lower = VecX::Constant(26, -0.5);
+  opt.upper = VecX::Constant(26, 0.3);
+  opt.sigma0 = 3.0;
+  CmaEs es(26, opt);
+  es.start(VecX::Constant(26, 0.1));
+  es.step(bounding);
+  EXPECT_EQ(allocations_in_steps(es, bounding, 40), 0) << "branch and bound";
 }
 
 }  // namespace

@@ -14,7 +14,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <numeric>
 #include <thread>
+#include <vector>
 
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
@@ -222,8 +224,93 @@ TEST(CoupledPlanner, TwoThreadBatchEqualsSerialAndAllocatesNothing) {
   EXPECT_EQ(f_parallel, f_serial);
 }
 
+// Branch and bound over a generation (PreviewProblem::bound_batch, complete_batch), on the
+// stepping stones from random decision vectors and random ranking offsets: every bound and every
+// value is at most the full cost, the μ best by cost + offset and the best cost are exact, on one
+// thread and on two, at least a quarter of the candidates end at their bound, and no generation
+// allocates once the buffers have grown.
+TEST(CoupledPlanner, BranchAndBoundKeepsTheHeadExact) {
+  const terrain::TerrainSpec stones = terrain::TerrainSpec::load("stepping_stones");
+  for (const int cols : {24, 48, 7}) {
+    BatchSetup b(stones, cols, 17 + cols);
+    const MatX& X = b.X;
+    const int mu = cols / 2;
+    VecX exact(cols), offset(cols);
+    for (int k = 0; k < cols; ++k) exact(k) = b.serial.evaluate(X.col(k));
+    srand(3 + cols);
+    for (int k = 0; k < cols; ++k) offset(k) = k % 3 == 0 ? 0.0 : 50.0 * (rand() % 100) / 100.0;
+    // The head: the μ smallest exact + offset, and the smallest exact cost.
+    std::vector<int> order(cols);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int c) {
+      return exact(a) + offset(a) < exact(c) + offset(c) || (exact(a) + offset(a) == exact(c) + offset(c) && a < c);
+    });
+    std::vector<bool> head(cols, false);
+    for (int r = 0; r < mu; ++r) head[order[r]] = true;
+    int best = 0;
+    for (int k = 1; k < cols; ++k)
+      if (exact(k) < exact(best)) best = k;
+    head[best] = true;
+    for (PreviewProblem* p : {&b.serial, &b.parallel}) {
+      VecX f(cols), lower(cols);
+      const long completed0 = p->completed_evaluations(), evals0 = p->evaluations();
+      ASSERT_TRUE(p->bound_batch(X, lower));
+      p->complete_batch(offset, mu, f);
+      EXPECT_EQ(p->evaluations() - evals0, cols);
+      const long completed = p->completed_evaluations() - completed0;
+      for (int k = 0; k < cols; ++k) {
+        EXPECT_LE(lower(k), exact(k)) << k;
+        EXPECT_LE(f(k), exact(k)) << k;
+        EXPECT_GE(f(k), lower(k)) << k;
+        if (head[k]) {
+          EXPECT_EQ(f(k), exact(k)) << k;
+        }
+      }
+      if (cols >= 24) {
+        EXPECT_LT(completed, cols * 3 / 4) << cols;  // the bounds keep a quarter or more out
+        EXPECT_GE(completed, mu) << cols;
+      }
+    }
+  }
+  // No allocation per generation once the buffers have grown (two threads).
+  BatchSetup b(stones, 24, 5);
+  VecX f(24), lower(24), offset = VecX::Zero(24);
+  auto generation = [&] {
+    b.parallel.bound_batch(b.X, lower);
+    b.parallel.complete_batch(offset, 12, f);
+  };
+  generation();
+  const auto before = mallinfo2();
+  for (int i = 0; i < 200; ++i) generation();
+  const auto after = mallinfo2();
+  EXPECT_EQ(before.uordblks, after.uordblks);
+}
+
+// A planned cycle is the same on one thread and on two (solver.bound_evaluations keeps the μ best
+// exact whatever the order of the completions): the stepping stones, four cycles from the
+// standing start, each warm-started from the last.
+TEST(CoupledPlanner, BranchAndBoundCycleDoesNotDependOnTheThreads) {
+  const terrain::TerrainSpec stones = terrain::TerrainSpec::load("stepping_stones");
+  ASSERT_TRUE(params().solver.bound_evaluations);
+  CoupledParams one = params(), two = params();
+  one.solver.threads = 1;
+  two.solver.threads = 2;
+  CoupledPlanner a(one, stones), c(two, stones);
+  VecX xa = params().preview.nominal(), xc = xa;
+  for (int i = 0; i < 4; ++i) {
+    const CycleResult ra = a.optimize(standing(stones), Vec2(0.1, 0.0), xa);
+    const CycleResult rc = c.optimize(standing(stones), Vec2(0.1, 0.0), xc);
+    EXPECT_EQ(ra.x, rc.x) << i;
+    EXPECT_EQ(ra.cost.total, rc.cost.total) << i;
+    EXPECT_EQ(ra.evaluations, rc.evaluations) << i;
+    xa = ra.x;
+    xc = rc.x;
+  }
+}
+
 // The caller/worker handoff of evaluate_batch, as often as it can happen: generations of two
-// columns for 3 s of wall time, every cost against the serial one. With std::atomic::wait and
+// columns for 3 s of wall time, every cost against the serial one; each followed by a branch-and-
+// bound generation (bound_batch and complete_batch: two more handoffs). With std::atomic::wait and
 // notify_one (GCC 12's libstdc++) this hung, both threads asleep, after 1.2·10^5-2.2·10^6
 // generations of 2, 4 or 64 columns in 20 s runs (a plan-only suite hung in 2 of 117 runs);
 // the raw futex ran 3.3·10^6 generations of 2 columns in 20 s without one. A watchdog ends the
@@ -236,6 +323,9 @@ TEST(CoupledPlanner, TwoThreadBatchSurvivesRapidHandoffs) {
   PreviewProblem &serial = b.serial, &parallel = b.parallel;
   const MatX& X = b.X;
   const Eigen::Vector2d expected(serial.evaluate(X.col(0)), serial.evaluate(X.col(1)));
+  const int best = expected(1) < expected(0) ? 1 : 0;
+  const VecX offset = VecX::Zero(2);
+  VecX lower(2);
   std::atomic<long> generations{0};
   std::atomic<bool> stop{false};
   std::thread watchdog([&] {
@@ -257,14 +347,19 @@ TEST(CoupledPlanner, TwoThreadBatchSurvivesRapidHandoffs) {
     for (int i = 0; i < 100; ++i) {
       parallel.evaluate_batch(X, f);
       mismatches += f(0) != expected(0) || f(1) != expected(1);
+      // And branch and bound's two jobs (μ = 1: the better one exact).
+      parallel.bound_batch(X, lower);
+      parallel.complete_batch(offset, 1, f);
+      mismatches += f(best) != expected(best) || f(1 - best) > expected(1 - best);
     }
     generations.fetch_add(100);
   }
   stop = true;
   watchdog.join();
-  std::printf("%ld generations of 2 columns in 3 s\n", generations.load());
+  std::printf("%ld generations of 2 columns in 3 s, and as many by branch and bound\n",
+              generations.load());
   EXPECT_EQ(mismatches, 0);
-  EXPECT_EQ(parallel.evaluations(), 2 * generations.load());
+  EXPECT_EQ(parallel.evaluations(), 4 * generations.load());
 }
 
 // Flat ground, plan only: the planned steady-state speed against the command (10 cm/s ± 10 %).

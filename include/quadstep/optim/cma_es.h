@@ -47,6 +47,23 @@ class Objective {
   virtual void evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) {
     for (Eigen::Index k = 0; k < X.cols(); ++k) f(k) = evaluate(X.col(k));
   }
+  // Branch and bound (CmaEsOptions::branch_and_bound), two calls per generation. bound_batch:
+  // a lower bound lower(k) ≤ evaluate(X.col(k)) of every column, or false when the objective has
+  // none (step() then calls evaluate_batch). complete_batch, for the columns of the last
+  // bound_batch: f(k) = evaluate(X.col(k)) for every candidate among the μ smallest f + offset
+  // and for the smallest f; any other f(k) may be a lower bound b ≤ evaluate(X.col(k)) with
+  // b + offset(k) above the μ-th smallest exact f + offset and b above the smallest exact f (the
+  // rest of such an evaluation can be skipped: the update reads only that head).
+  virtual bool bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> lower) {
+    (void)X;
+    (void)lower;
+    return false;
+  }
+  virtual void complete_batch(const Eigen::Ref<const VecX>& offset, int mu, Eigen::Ref<VecX> f) {
+    (void)offset;
+    (void)mu;
+    (void)f;
+  }
 };
 
 struct CmaEsOptions {
@@ -97,6 +114,15 @@ struct CmaEsOptions {
   double restart_lambda_factor = 2.0;
   // Size the buffers at construction for the largest restart λ, so restarts never allocate.
   bool preallocate_restarts = false;
+
+  // Branch and bound (ours): with an objective that bounds its costs (Objective::bound_batch),
+  // step() first gets every candidate's lower bound, takes the boundary weights' IQR from the
+  // bounds instead of the values (the same when the bounds are tight), and lets the objective
+  // skip the rest of every candidate the bounds show outside the head (complete_batch). The
+  // update reads only that head: the μ best of the ranking, the smallest f, the flat-fitness test
+  // (equal values can be bounds only above the head) and TolFun's range, then over the μ best.
+  // An objective without bounds is evaluated as usual.
+  bool branch_and_bound = false;
 };
 
 enum class CmaEsStop {
@@ -188,7 +214,16 @@ class CmaEs {
   void reserve(int lambda_capacity);
   void reset_run(const Eigen::Ref<const VecX>& mean_scaled);
   void update_eigensystem();
-  void update_boundary_weights(const Eigen::Ref<const VecX>& f);
+  // Boundary handling: a generation's fitness scale (IQR of f) into the history; the weights γ
+  // from the history; each candidate's penalty Σ γ_i (s_i − proj_i)² / ξ_i into penalty2_.
+  void record_fitness_scale(double scale);
+  void update_boundary_weights();
+  void compute_penalties();
+  double iqr_of(const Eigen::Ref<const VecX>& v);
+  // The fitness scale (the IQR of `scale_from`) into the history, the weights, the penalties.
+  void boundary_penalties(const Eigen::Ref<const VecX>& scale_from);
+  bool mean_outside() const;  // the (unrepaired) mean outside the box
+  void sort_by_fitness();     // order_ by fit_, ties by index
   CmaEsStop check_termination();
   double to_scaled(int i, double x) const { return (x - offset_(i)) / scale_(i); }
 
@@ -223,7 +258,10 @@ class CmaEs {
 
   // --- per-generation workspace (capacity columns) ---
   MatX z_, y_, s_, x_;  // N(0,I) draws, B·D·z, unrepaired scaled samples, repaired user x
-  VecX penalty2_;       // Σ (s − proj)² / ξ per candidate, without γ
+  VecX penalty2_;       // Σ γ (s − proj)² / ξ per candidate
+  VecX lower_;                    // branch and bound: the candidates' lower bounds
+  bool penalties_ready_ = false;  // branch and bound: step() computed penalty2_ already
+  double generation_range_ = 0;   // f range of the generation for TolFun
   VecX fit_, raw_f_, scratch_;
   std::vector<int> order_;
   VecX y_w_, tmp_, tmp2_;

@@ -113,15 +113,46 @@ class PreviewProblem final : public optim::Objective {
   // worker lost its core) a few generations run serially. Every evaluation is a pure function of
   // x, so the costs are the same as serially. No allocation per call.
   void evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> f) override;
+  // Branch and bound over a generation (solver.bound_evaluations, optim::CmaEsOptions::
+  // branch_and_bound). bound_batch: every candidate's cost bound, the terms of the rollout alone
+  // (the CoP and model constraints, the MCoT, the velocity, the foothold costs and the reach box;
+  // about a sixth of an evaluation). complete_batch: in the order of bound + offset, the rest of
+  // each evaluation (trunk poses, HFE ranges, shin keep-out, a foothold's distance to a cheap
+  // cell) unless the bound already ranks it behind the μ best completed ones and above their best
+  // cost: that candidate keeps its bound. The μ best and the best value are exact whatever the
+  // order and the thread count. Two threads share both calls as in evaluate_batch.
+  bool bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> lower) override;
+  void complete_batch(const Eigen::Ref<const VecX>& offset, int mu, Eigen::Ref<VecX> f) override;
   // 1 (serial) or 2 threads for evaluate_batch; starts or stops the worker.
   void set_threads(int threads);
   CostBreakdown breakdown(const Eigen::Ref<const VecX>& x);
+  // Candidates evaluated (each at least to its bound), and of those evaluated in full.
   long evaluations() const { return evaluations_; }
+  long completed_evaluations() const { return completed_; }
   const preview::Rollout& last_rollout() const { return work_; }
 
  private:
+  // One evaluation in two parts: cost_bound (the rollout and the terms that need no trunk pose)
+  // fills a PartialCost and returns a lower bound of the cost; cost_rest adds the other
+  // violations and returns the cost. A PhaseSummary is what the rest needs of a phase's rollout
+  // (compact: the thread of the bound may hand it to the other).
+  struct PhaseSummary {
+    double duration = 0, foothold_cost = 0;  // foothold_cost: the new foothold's, 0 in stance
+    int swing = -1;
+    Vec2 com_start = Vec2::Zero(), com_end = Vec2::Zero(), foothold = Vec2::Zero();
+  };
+  struct PartialCost {
+    std::array<PhaseSummary, preview::kNumSlots> phases{};
+    double total_time = 0, velocity = 0, cot = 0, terrain = 0, max_td = 0, min_margin = 0;
+    double cop_v2 = 0, model_v2 = 0, terrain_v2 = 0, reach_v2 = 0;  // squared violations
+  };
+  double cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& pc);
+  double cost_rest(PartialCost& pc) const;
+  double total_cost(const PartialCost& pc) const;
   template <bool kDetail>
   double cost(const Eigen::Ref<const VecX>& x, CostBreakdown* detail);
+  struct BranchAndBound;  // branch and bound's shared state
+  std::pair<long, long> run_bnb_job(bool bounds);
 
   PreviewParams p_;
   CostParams c_;
@@ -132,8 +163,10 @@ class PreviewProblem final : public optim::Objective {
   FootArray<std::array<Vec2, 4>> hfe_limit_dir_{};
   PreviewStart start_;
   Vec2 command_ = Vec2::Zero();
-  preview::Rollout work_{};
-  long evaluations_ = 0;
+  preview::Rollout work_{};  // the last candidate's rollout
+  PartialCost scratch_;       // evaluate()'s
+  long evaluations_ = 0, completed_ = 0;
+  std::unique_ptr<BranchAndBound> bnb_;
   struct Worker;
   std::unique_ptr<Worker> worker_;
 };
@@ -176,6 +209,9 @@ struct SolverParams {
   // A cold retry stops at its first feasible sample and a warm run polishes from there (ours;
   // CoupledPlanner::retry). Off: the retry runs to its stagnation stop or generation cap.
   bool retry_polish = false;
+  // Branch and bound over each generation (ours; PreviewProblem::bound_batch/complete_batch): the
+  // worse half of the candidates ends at its cost bound; CMA-ES reads only the μ best.
+  bool bound_evaluations = true;
   std::uint64_t seed = 1;
 };
 
@@ -212,7 +248,9 @@ struct CycleWork {
   // Cycles whose solution is the forward run's (after its retry), and whose warm run ended
   // infeasible.
   int forward_taken = 0, forward_retry_taken = 0, warm_infeasible = 0;
+  long completed = 0;  // of all the cycle's evaluations, those past their bound (in full)
   void add(const CycleWork& o) {
+    completed += o.completed;
     forward_taken += o.forward_taken;
     forward_retry_taken += o.forward_retry_taken;
     warm_infeasible += o.warm_infeasible;
