@@ -644,6 +644,10 @@ double PreviewProblem::total_cost(const PartialCost& pc) const {
          c_.terrain_boundary.cost(std::sqrt(pc.terrain_v2)) + c_.reach.cost(std::sqrt(pc.reach_v2));
 }
 
+// The cost (9) as far as the rollout (2)-(3) of x decides it: the CoP (13) and model (14)
+// constraints, the MCoT (11), the velocity (10), the foothold costs (12) with their excess over
+// the threshold, the foothold region and the reach box. The other terms only add to the squared
+// violations (cost_rest), and total_cost is monotone in each part, so this is a lower bound.
 double PreviewProblem::cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& pc) {
   preview::rollout(p_, start_, x, work_);
   const double yaw = start_.rpy.z();
@@ -743,6 +747,9 @@ double PreviewProblem::cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& 
   return total_cost(pc);
 }
 
+// The rest of (9) after cost_bound, from its PartialCost: the terrain boundary's distance term and
+// shin keep-out, the HFE ranges and the shins along the predicted trunk poses (4)-(7). Returns
+// the cost.
 double PreviewProblem::cost_rest(PartialCost& pc) const {
   const double yaw = start_.rpy.z();
   const double cy = std::cos(yaw), sy = std::sin(yaw);
