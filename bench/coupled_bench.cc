@@ -1,6 +1,7 @@
 // The coupled planner's hot paths (Sec. IV-B): one cost evaluation of the PreviewProblem (the
-// cost (9)-(14) of a 26-variable decision vector), one cycle (6 phases) of CMA-ES from a
-// walking state, and a whole course planned on exact terrain (plan only). Targets: one cycle
+// cost (9)-(14) of a 26-variable decision vector), one generation of candidates (every one
+// evaluated, or by branch and bound), one cycle (6 phases) of CMA-ES from a walking state, and a
+// whole course planned on exact terrain (plan only). Targets: one cycle
 // median <= 20 ms, a whole course <= 1 s; cost evaluations per second reported.
 #include <benchmark/benchmark.h>
 
