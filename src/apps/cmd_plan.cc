@@ -233,7 +233,8 @@ void add_plan_command(CLI::App& app) {
                                     {"forward_retry", w.forward_cold},
                                     {"total", w.warm + w.cold + w.forward + w.forward_cold},
                                     // of the total, evaluated past their bound
-                                    // (coupled.solver.bound_evaluations)
+                                    // (coupled.solver.bound_evaluations; on two threads
+                                    // it varies between runs, the plan does not)
                                     {"completed", w.completed}};
     // And how many runs of each kind, and how often a forward solution (after its retry) won.
     j["planning"]["runs"] = {{"warm_infeasible", w.warm_infeasible},

@@ -8,7 +8,6 @@
 #include <limits>
 #include <numeric>
 #include <thread>
-#include <utility>
 #include <vector>
 
 #include <linux/futex.h>
@@ -416,6 +415,8 @@ struct PreviewProblem::BranchAndBound {
 // generations (the caller's ask and tell), the caller for the worker's last column (one
 // evaluation). A wake system call is made only for a thread that announced its sleep.
 struct PreviewProblem::Worker {
+  // The job: every column (evaluate_batch), or branch and bound's bounds or completions.
+  enum class Mode { kEvaluate, kBound, kComplete };
   explicit Worker(const PreviewProblem& parent)
       : problem(parent.p_, parent.c_, parent.terrain_), thread([this] { run(); }) {}
   ~Worker() {
@@ -475,6 +476,24 @@ struct PreviewProblem::Worker {
     }
     return completed;
   }
+  // The caller's side of a job: post it (the fields above set), wake the worker if it sleeps.
+  std::uint32_t post(Mode m) {
+    mode = m;
+    const std::uint32_t job = posted.load() + 1;
+    posted.store(job);
+    wake_if_sleeping(posted, worker_sleeping);
+    return job;
+  }
+  // Then, after its own share: wait for the worker's. Waiting longer than a whole generation
+  // takes means the worker lost its core (another process on the machine) in the middle of an
+  // evaluation: the next kSerialGenerations generations run serially.
+  void wait_for(std::uint32_t job) {
+    const auto wait_start = std::chrono::steady_clock::now();
+    // `finished` only ever holds the previous job or this one.
+    if (!yield_while_equal(finished, job - 1, kJobSpins))
+      sleep_until_changed(finished, job - 1, caller_sleeping, kJobTimeout);
+    if (std::chrono::steady_clock::now() - wait_start > kStall) serial_left = kSerialGenerations;
+  }
   // Sleeps on `word` until it differs from `value`, announcing the sleep in `sleeping` first.
   static void sleep_until_changed(const std::atomic<std::uint32_t>& word, std::uint32_t value,
                                   std::atomic<std::uint32_t>& sleeping,
@@ -523,8 +542,7 @@ struct PreviewProblem::Worker {
   const double* data = nullptr;
   Eigen::Index rows = 0, stride = 0, cols = 0;
   double* out = nullptr;
-  // The job: every column (evaluate_batch), or branch and bound's bounds or completions.
-  enum class Mode { kEvaluate, kBound, kComplete } mode = Mode::kEvaluate;
+  Mode mode = Mode::kEvaluate;
   BranchAndBound* bnb = nullptr;  // branch and bound's state
   long done = 0;             // columns the worker evaluated or bounded in its last job
   long done_completed = 0;   // columns it evaluated in full
@@ -555,52 +573,34 @@ void PreviewProblem::evaluate_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<
   w->stride = X.outerStride();
   w->cols = n;
   w->out = f.data();
-  w->mode = Worker::Mode::kEvaluate;
   w->next.store(0, std::memory_order_relaxed);
-  const std::uint32_t job = w->posted.load() + 1;
-  w->posted.store(job);
-  Worker::wake_if_sleeping(w->posted, w->worker_sleeping);
+  const std::uint32_t job = w->post(Worker::Mode::kEvaluate);
   // This thread's evaluations count in evaluate(); the worker's are added below.
   w->drain(*this);
-  const auto wait_start = std::chrono::steady_clock::now();
-  // `finished` only ever holds the previous job or this one.
-  if (!yield_while_equal(w->finished, job - 1, Worker::kJobSpins))
-    Worker::sleep_until_changed(w->finished, job - 1, w->caller_sleeping, Worker::kJobTimeout);
+  w->wait_for(job);
   evaluations_ += w->done;
   completed_ += w->done;
-  // Waiting here for longer than a whole generation takes means the worker lost its core
-  // (another process on the machine) in the middle of an evaluation: go serial for a while.
-  if (std::chrono::steady_clock::now() - wait_start > Worker::kStall)
-    w->serial_left = Worker::kSerialGenerations;
 }
 
-// Posts a branch-and-bound job to the worker, does this thread's part, waits for the worker's
-// (as evaluate_batch, with its stall fallback). Returns {columns bounded, completed} here and there.
-std::pair<long, long> PreviewProblem::run_bnb_job(bool bounds) {
+// Runs a branch-and-bound job (the bounds, or the completions) on both threads as evaluate_batch
+// does, with its serial fallback after a stall. Returns how many candidates were bounded, or
+// completed, on both.
+long PreviewProblem::run_bnb_job(bool bounds) {
   BranchAndBound& R = *bnb_;
   Worker* const w = worker_.get();
   if (!w || R.cols < 2 || w->serial_left > 0) {
-    if (w && w->serial_left > 0 && !bounds) --w->serial_left;
-    if (bounds) return {Worker::drain_bounds(R, *this, 0, 1), 0};
-    return {0, Worker::drain_rest(R, *this, 0)};
+    if (w && w->serial_left > 0 && !bounds) --w->serial_left;  // one per generation
+    return bounds ? Worker::drain_bounds(R, *this, 0, 1) : Worker::drain_rest(R, *this, 0);
   }
   if (bounds) {
     w->problem.set_start(start_);
     w->problem.set_command(command_);
   }
   w->bnb = &R;
-  w->mode = bounds ? Worker::Mode::kBound : Worker::Mode::kComplete;
-  const std::uint32_t job = w->posted.load() + 1;
-  w->posted.store(job);
-  Worker::wake_if_sleeping(w->posted, w->worker_sleeping);
+  const std::uint32_t job = w->post(bounds ? Worker::Mode::kBound : Worker::Mode::kComplete);
   const long mine = bounds ? Worker::drain_bounds(R, *this, 0, 2) : Worker::drain_rest(R, *this, 0);
-  const auto wait_start = std::chrono::steady_clock::now();
-  if (!yield_while_equal(w->finished, job - 1, Worker::kJobSpins))
-    Worker::sleep_until_changed(w->finished, job - 1, w->caller_sleeping, Worker::kJobTimeout);
-  if (std::chrono::steady_clock::now() - wait_start > Worker::kStall)
-    w->serial_left = Worker::kSerialGenerations;
-  return bounds ? std::pair<long, long>{mine + w->done, 0}
-                : std::pair<long, long>{0, mine + w->done_completed};
+  w->wait_for(job);
+  return mine + (bounds ? w->done : w->done_completed);
 }
 
 bool PreviewProblem::bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<VecX> lower) {
@@ -611,7 +611,7 @@ bool PreviewProblem::bound_batch(const Eigen::Ref<const MatX>& X, Eigen::Ref<Vec
   R.rows = X.rows();
   R.stride = X.outerStride();
   R.out = lower.data();
-  evaluations_ += run_bnb_job(true).first;
+  evaluations_ += run_bnb_job(true);
   return true;
 }
 
@@ -627,7 +627,7 @@ void PreviewProblem::complete_batch(const Eigen::Ref<const VecX>& offset, int mu
   }
   R.offset = offset.data();
   R.out = f.data();
-  completed_ += run_bnb_job(false).second;
+  completed_ += run_bnb_job(false);
 }
 
 CostBreakdown PreviewProblem::breakdown(const Eigen::Ref<const VecX>& x) {

@@ -152,7 +152,7 @@ class PreviewProblem final : public optim::Objective {
   template <bool kDetail>
   double cost(const Eigen::Ref<const VecX>& x, CostBreakdown* detail);
   struct BranchAndBound;  // branch and bound's shared state
-  std::pair<long, long> run_bnb_job(bool bounds);
+  long run_bnb_job(bool bounds);
 
   PreviewParams p_;
   CostParams c_;
