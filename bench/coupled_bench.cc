@@ -109,6 +109,35 @@ BENCHMARK(BM_Generation)
     ->ArgNames({"branch_and_bound", "threads"})
     ->Unit(benchmark::kMicrosecond);
 
+// A foothold's distance to the nearest cheap cell (the cost's gradient out of a gap, cost_rest):
+// arg 0 = 0 the plain ring search of TerrainModel, 1 TerrainSpec's, which starts past its bound
+// (the same values). Points drawn over the stepping stones where the cost is above the planner's
+// threshold: the footholds that need it.
+void BM_DistanceToCheap(benchmark::State& state) {
+  const bool bounded = state.range(0) != 0;
+  const auto t = terrain::TerrainSpec::load("stepping_stones");
+  const double limit = params().cost.terrain_threshold;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> ux(t.bounds().min_x, t.bounds().max_x),
+      uy(t.bounds().min_y, t.bounds().max_y);
+  std::vector<Vec2> points;
+  while (points.size() < 4096) {
+    const Vec2 p(ux(rng), uy(rng));
+    if (t.cost(p.x(), p.y()) > limit) points.push_back(p);
+  }
+  const terrain::TerrainModel& plain = t;
+  double sum = 0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const Vec2& p = points[k++ % points.size()];
+    sum += bounded ? t.distance_to_cheap(p.x(), p.y(), limit, 0.01, 0.3)
+                   : plain.TerrainModel::distance_to_cheap(p.x(), p.y(), limit, 0.01, 0.3);
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["mean_distance_m"] = sum / state.iterations();
+}
+BENCHMARK(BM_DistanceToCheap)->Arg(0)->Arg(1)->ArgName("bounded");
+
 // One cycle (6 phases) of CMA-ES, warm and (when infeasible) the cold retry, from the states a
 // receding-horizon walk on flat ground visits (the first 20 replans after the launch). With
 // `busy` another thread spins all the while (a busy process beside the planner: the two-thread

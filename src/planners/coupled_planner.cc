@@ -82,27 +82,12 @@ Vec2 cop_target(int slot, const FootArray<Vec2>& f) {
 // foot is highest, and 0.7, where a hind foot swinging down a step is ahead and still high).
 constexpr std::array<double, 2> kSwingChecks = {0.5, 0.7};
 
-// Distance (m) from (x, y) to the nearest point whose terrain cost is at most `limit`, searched
-// along 8 directions every `step` up to `range` (`range` if none): the gradient of the terrain
-// boundary (ours). Without it every foothold inside a forbidden band or gap costs exactly the
-// maximum, and CMA-ES sees a plateau with no direction back to the cheap cells (its weight:
-// CostParams::distance_gain). No allocation.
-double distance_to_cheap(const terrain::TerrainModel& terrain, double x, double y, double limit,
-                         double step = 0.01, double range = 0.3) {
-  static constexpr double kDiag = 0.70710678118654752;
-  static constexpr std::array<std::array<double, 2>, 8> kDirs = {{{1, 0},
-                                                                  {-1, 0},
-                                                                  {0, 1},
-                                                                  {0, -1},
-                                                                  {kDiag, kDiag},
-                                                                  {kDiag, -kDiag},
-                                                                  {-kDiag, kDiag},
-                                                                  {-kDiag, -kDiag}}};
-  for (double r = step; r <= range + 1e-12; r += step)
-    for (const auto& d : kDirs)
-      if (terrain.cost(x + r * d[0], y + r * d[1]) <= limit) return r;
-  return range;
-}
+// A foothold's distance to the nearest point whose terrain cost is at most the threshold
+// (TerrainModel::distance_to_cheap, searched every kCheapStep up to kCheapRange, m): the gradient
+// of the terrain boundary (ours). Without it every foothold inside a forbidden band or gap costs
+// exactly the maximum, and CMA-ES sees a plateau with no direction back to the cheap cells (its
+// weight: CostParams::distance_gain).
+constexpr double kCheapStep = 0.01, kCheapRange = 0.3;
 
 // Terrain-aware start points (ours): the heuristic crawl with each swing foothold moved to a
 // cheap cell (cost ≤ `limit`) of its foothold region: the one nearest the nominal foothold
@@ -778,7 +763,8 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
         // cell (ours): a direction out of a plateau, weighted so that a centimetre outweighs the
         // cost terms' differences between the candidates.
         const double dist =
-            c_.distance_gain * distance_to_cheap(terrain_, f.x(), f.y(), c_.terrain_threshold);
+            c_.distance_gain * terrain_.distance_to_cheap(f.x(), f.y(), c_.terrain_threshold,
+                                                          kCheapStep, kCheapRange);
         terrain_v2 += dist * dist;
       }
       // Touch-down shin keep-out (ours, see CostParams): the terrain on the shin's side of the

@@ -515,6 +515,7 @@ void TerrainSpec::build_cost_grid() {
   cost_grid_.assign(heights.size(), 1.0f);
   height_deviation_cost_layer(heights, grid_nx_, grid_ny_, res, cost_params_, cost_grid_);
   drop_cost_layer(heights, grid_nx_, grid_ny_, res, DropParams{}, cost_grid_);
+  cheap_ = std::make_shared<CheapCells>();  // a new costmap: distance_to_cheap's bound anew
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -665,6 +666,67 @@ double TerrainSpec::cost(double x, double y) const {
   const float* c0 = &cost_grid_[static_cast<size_t>(iy) * grid_nx_ + ix];
   const float* c1 = c0 + grid_nx_;
   return (1 - ty) * ((1 - tx) * c0[0] + tx * c0[1]) + ty * ((1 - tx) * c1[0] + tx * c1[1]);
+}
+
+// Two-pass chamfer transform with unit steps to all 8 neighbours (exact for the Chebyshev
+// distance): each cell's distance in cells to the nearest cell with a corner at most `limit`.
+void TerrainSpec::build_cheap_cells(CheapCells& c, double limit) const {
+  c.limit = limit;
+  const int nx = grid_nx_ - 1, ny = grid_ny_ - 1;
+  if (nx < 1 || ny < 1) return;
+  // A corner "at most limit" with a margin for the rounding of the bilinear weights.
+  const double corner_limit = limit + 1e-9;
+  constexpr std::uint16_t kFar = 60000;
+  c.cells.assign(static_cast<size_t>(nx) * ny, kFar);
+  auto at = [&](int ix, int iy) -> std::uint16_t& { return c.cells[static_cast<size_t>(iy) * nx + ix]; };
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      const float* c0 = &cost_grid_[static_cast<size_t>(iy) * grid_nx_ + ix];
+      const float* c1 = c0 + grid_nx_;
+      if (std::min({c0[0], c0[1], c1[0], c1[1]}) <= corner_limit) at(ix, iy) = 0;
+    }
+  auto relax = [&](int ix, int iy, int jx, int jy) {
+    if (jx < 0 || jy < 0 || jx >= nx || jy >= ny) return;
+    at(ix, iy) = std::min<std::uint16_t>(at(ix, iy), at(jx, jy) + 1);
+  };
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      relax(ix, iy, ix - 1, iy);
+      relax(ix, iy, ix - 1, iy - 1);
+      relax(ix, iy, ix, iy - 1);
+      relax(ix, iy, ix + 1, iy - 1);
+    }
+  for (int iy = ny - 1; iy >= 0; --iy)
+    for (int ix = nx - 1; ix >= 0; --ix) {
+      relax(ix, iy, ix + 1, iy);
+      relax(ix, iy, ix + 1, iy + 1);
+      relax(ix, iy, ix, iy + 1);
+      relax(ix, iy, ix - 1, iy + 1);
+    }
+}
+
+// A lower bound (m) of the distance from (x, y) to every point whose cost() is at most `limit`:
+// 0 off the grid, or for a limit other than the one the cells were built for.
+double TerrainSpec::cheap_distance_bound(double x, double y, double limit) const {
+  CheapCells& c = *cheap_;
+  std::call_once(c.built, [&] { build_cheap_cells(c, limit); });
+  if (limit != c.limit || limit >= 1.0 || c.cells.empty()) return 0.0;  // off the grid costs 1
+  // The cell cost() interpolates in at (x, y).
+  const double fx = (x - grid_origin_.x()) / kCostCellSize;
+  const double fy = (y - grid_origin_.y()) / kCostCellSize;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx <= grid_nx_ - 1 && fy <= grid_ny_ - 1)) return 0.0;
+  const int ix = std::min(static_cast<int>(fx), grid_nx_ - 2);
+  const int iy = std::min(static_cast<int>(fy), grid_ny_ - 2);
+  const int d = c.cells[static_cast<size_t>(iy) * (grid_nx_ - 1) + ix];
+  // Cells d apart leave d − 1 whole cells between them; less a nanometre for the rounding of the
+  // points' cells.
+  return d >= 2 ? (d - 1) * kCostCellSize - 1e-9 : 0.0;
+}
+
+double TerrainSpec::distance_to_cheap(double x, double y, double limit, double step,
+                                      double range) const {
+  return ring_search(x, y, limit, step, range, cheap_distance_bound(x, y, limit),
+                     [this](double px, double py) { return TerrainSpec::cost(px, py); });
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -395,6 +395,41 @@ TEST(TerrainSpecCost, RampsCostLittleAndGrowWithSlope) {
   EXPECT_GT(prev, 0.0);  // the 20° ramp
 }
 
+// TerrainSpec's distance_to_cheap starts its rings at a lower bound from the costmap's cells
+// (CheapCells); it must return what the plain ring search (TerrainModel's) returns, exactly, on
+// every built-in terrain: random points over the grid and past it, points on grid nodes and
+// cell edges, the planner's limit (the bound's, built by the first call) and another one.
+TEST(TerrainSpecCost, DistanceToCheapEqualsTheRingSearch) {
+  std::mt19937_64 rng(7);
+  long points = 0, far = 0;
+  for (const std::string& name : TerrainSpec::builtin_names()) {
+    const TerrainSpec t = TerrainSpec::load(name);
+    const Bounds& b = t.bounds();
+    std::uniform_real_distribution<double> ux(b.min_x - 0.3, b.max_x + 0.3),
+        uy(b.min_y - 0.3, b.max_y + 0.3);
+    const Vec2 o = t.cost_grid_origin();
+    const double cell = TerrainSpec::kCostCellSize;
+    for (double limit : {0.8, 0.5, 0.8}) {
+      for (int k = 0; k < 3000; ++k) {
+        double x = ux(rng), y = uy(rng);
+        if (k % 3 == 1) {  // a grid node
+          x = o.x() + std::round((x - o.x()) / cell) * cell;
+          y = o.y() + std::round((y - o.y()) / cell) * cell;
+        } else if (k % 3 == 2) {  // a cell edge
+          x = o.x() + std::round((x - o.x()) / cell) * cell;
+        }
+        const double fast = t.distance_to_cheap(x, y, limit, 0.01, 0.3);
+        const double plain = t.TerrainModel::distance_to_cheap(x, y, limit, 0.01, 0.3);
+        ASSERT_EQ(fast, plain) << name << " at (" << x << ", " << y << "), limit " << limit;
+        ++points;
+        far += plain > 0.05;
+      }
+    }
+  }
+  // The points far from every cheap cell, where the bound skips rings, are many.
+  EXPECT_GT(far, points / 20) << far << " of " << points;
+}
+
 TEST(Features, TableIBarrier) {
   const HeightDeviationParams p;
   EXPECT_DOUBLE_EQ(height_deviation_cost(0.0, p), 0.0);

@@ -1,6 +1,8 @@
 #pragma once
 // The terrain as the planners and the controller see it (DESIGN.md, "Terrain as an interface").
 // The exact terrain (TerrainSpec) and the sensed map (mapping::TerrainMap) both implement it.
+#include <array>
+
 #include "quadstep/core/types.h"
 
 namespace quadstep::terrain {
@@ -18,6 +20,41 @@ class TerrainModel {
   virtual double cost(double x, double y) const = 0;
   // Whether (x, y) has been observed (always true inside the exact terrain's extent).
   virtual bool known(double x, double y) const = 0;
+
+  // Distance (m) from (x, y) to the nearest point whose cost is at most `limit`, searched along
+  // the 8 axis and diagonal directions at the radii step, 2·step, ... (a running sum) up to
+  // `range`; `range` if none is found. The coupled planner's gradient out of an expensive plateau
+  // (a foothold in a gap). This default tests every ring in order; a model may skip rings it
+  // knows to be expensive, and must return the same value.
+  virtual double distance_to_cheap(double x, double y, double limit, double step,
+                                   double range) const {
+    return ring_search(x, y, limit, step, range, 0.0, [this](double px, double py) {
+      return cost(px, py);
+    });
+  }
+
+ protected:
+  // The ring search of distance_to_cheap with the rings below `skip` (m) left out, through
+  // `cost_at` (a model's own, non-virtual cost).
+  template <typename Cost>
+  static double ring_search(double x, double y, double limit, double step, double range,
+                            double skip, Cost&& cost_at) {
+    static constexpr double kDiag = 0.70710678118654752;
+    static constexpr std::array<std::array<double, 2>, 8> kDirs = {{{1, 0},
+                                                                    {-1, 0},
+                                                                    {0, 1},
+                                                                    {0, -1},
+                                                                    {kDiag, kDiag},
+                                                                    {kDiag, -kDiag},
+                                                                    {-kDiag, kDiag},
+                                                                    {-kDiag, -kDiag}}};
+    for (double r = step; r <= range + 1e-12; r += step) {
+      if (r < skip) continue;
+      for (const auto& d : kDirs)
+        if (cost_at(x + r * d[0], y + r * d[1]) <= limit) return r;
+    }
+    return range;
+  }
 };
 
 }  // namespace quadstep::terrain

@@ -4,6 +4,9 @@
 // as in the authors' terrain generator, reference/terrains.md §1), the exact height-deviation
 // costmap (Sec. III-A 1, Table I) and the MJCF geometry of the simulated scene.
 #include <cmath>
+#include <cstdint>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,6 +101,11 @@ class TerrainSpec : public TerrainModel {
   // Height-deviation cost in [0, 1] from the precomputed 2 cm grid (bilinear); 1 off the terrain.
   double cost(double x, double y) const override;
   bool known(double x, double y) const override { return !std::isnan(height(x, y)); }
+  // The ring search, started at a lower bound of the distance to any grid cell that can be cheap
+  // (CheapCells): the same value with fewer lookups (a foothold in a gap searched 66 on the
+  // stepping stones, every ring up to ~8 cm).
+  double distance_to_cheap(double x, double y, double limit, double step,
+                           double range) const override;
 
   // ---- the spec itself ----
   const std::string& name() const { return name_; }
@@ -201,6 +209,21 @@ class TerrainSpec : public TerrainModel {
   std::vector<float> cost_grid_;
   int grid_nx_ = 0, grid_ny_ = 0;
   Vec2 grid_origin_ = Vec2::Zero();
+
+  // distance_to_cheap's bound (ours). cost() interpolates a cell's four corners, so it is above
+  // `limit` wherever no corner is at most `limit` (a cell that cannot be cheap). Per cell of the
+  // grid, `cells` holds the Chebyshev distance, in cells, to the nearest cell that can be
+  // (capped); a point in a cell at distance d is at least (d − 1)·kCostCellSize from every cheap
+  // point. Built by the first distance_to_cheap, for its limit (another limit searches every
+  // ring), once for all threads; copies of the spec share it until their costmap changes.
+  struct CheapCells {
+    std::once_flag built;
+    double limit = 0.0;
+    std::vector<std::uint16_t> cells;  // (grid_nx_ − 1) × (grid_ny_ − 1), row-major
+  };
+  void build_cheap_cells(CheapCells& c, double limit) const;
+  double cheap_distance_bound(double x, double y, double limit) const;
+  std::shared_ptr<CheapCells> cheap_ = std::make_shared<CheapCells>();
 };
 
 }  // namespace quadstep::terrain
