@@ -432,13 +432,18 @@ struct PreviewProblem::Worker {
     return count;
   }
   // A bound job on thread `t` (0 the caller, 1 the worker) of `threads`: the bounds of a fixed
-  // share of the candidates (a bound is short; claiming them one by one cost more). Returns how
-  // many.
+  // share of the candidates (a bound is short; claiming them one by one cost more), the caller's
+  // the first kCallerBoundShare of them. Returns how many.
+  // The caller's share is the larger one: the worker starts its share later (0.7 µs after the
+  // post) and takes longer per bound (0.87 against 0.76 µs: the samples come from the caller's
+  // cache); with halves the caller waited 3.2 µs a generation for it (stepping stones, seed 1).
+  static constexpr double kCallerBoundShare = 0.54;
   static long drain_bounds(BranchAndBound& R, PreviewProblem& pb, int t, int threads) {
     const Eigen::Map<const MatX, 0, Eigen::OuterStride<>> X(R.data, R.rows, R.cols,
                                                             Eigen::OuterStride<>(R.stride));
-    const Eigen::Index half = (R.cols + 1) / 2;
-    const Eigen::Index b0 = threads == 1 ? 0 : t * half, b1 = threads == 1 || t == 1 ? R.cols : half;
+    const Eigen::Index mine = std::clamp<Eigen::Index>(
+        std::lround(kCallerBoundShare * static_cast<double>(R.cols)), 1, R.cols - 1);
+    const Eigen::Index b0 = threads == 1 ? 0 : t * mine, b1 = threads == 1 || t == 1 ? R.cols : mine;
     for (Eigen::Index k = b0; k < b1; ++k) R.out[k] = R.bound[k] = pb.cost_bound(X.col(k), R.partial[k]);
     return b1 - b0;
   }

@@ -402,6 +402,7 @@ void TerrainSpec::build_index() {
   index_start_.clear();
   index_items_.clear();
   index_uniform_.clear();
+  index_top_.clear();
   double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
   auto extend = [&](const std::vector<Cache>& cs) {
     for (const Cache& k : cs) {
@@ -448,6 +449,7 @@ void TerrainSpec::build_index() {
   // and its top is higher than every other element's highest point in the cell (boxes: their
   // top; ramps and height fields are never outranked this way, so their cells stay general).
   index_uniform_.assign(n, -1);
+  index_top_.assign(n, kNaN);
   for (int iy = 0; iy < index_ny_; ++iy)
     for (int ix = 0; ix < index_nx_; ++ix) {
       const size_t cell = static_cast<size_t>(iy) * index_nx_ + ix;
@@ -472,7 +474,10 @@ void TerrainSpec::build_index() {
           highest = highest && other.kind == 0 &&
                     boxes_[other.index].center.z() + boxes_[other.index].size.z() / 2 < z;
         }
-        if (highest) index_uniform_[cell] = it.index;
+        if (highest) {
+          index_uniform_[cell] = it.index;
+          index_top_[cell] = z;
+        }
       }
     }
 }
@@ -609,7 +614,14 @@ TerrainSpec::Hit TerrainSpec::top_at(double x, double y) const {
 }
 
 double TerrainSpec::height(double x, double y) const {
-  const Hit hit = top_at(x, y);
+  // top_at's z, with a uniform cell's top read at once (no dependent load of its box).
+  if (index_nx_ == 0) return kNaN;
+  const double fx = (x - index_origin_.x()) * index_inv_cell_;
+  const double fy = (y - index_origin_.y()) * index_inv_cell_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < index_nx_ && fy < index_ny_)) return kNaN;
+  const size_t cell = static_cast<size_t>(static_cast<int>(fy)) * index_nx_ + static_cast<int>(fx);
+  if (const double z = index_top_[cell]; !std::isnan(z)) return z;
+  const Hit hit = top_at_cell(cell, x, y);
   return hit.kind < 0 ? kNaN : hit.z;
 }
 

@@ -203,6 +203,7 @@ class TerrainSpec : public TerrainModel {
   // Per cell, the box whose top face covers the whole cell and lies above every other element
   // listed there (top_at's answer anywhere in the cell), or -1: most of a course's cells.
   std::vector<int> index_uniform_;
+  std::vector<double> index_top_;  // that box's top, NaN for the other cells (height())
   Bounds bounds_;
 
   HeightDeviationParams cost_params_;
