@@ -340,7 +340,7 @@ struct PreviewProblem::BranchAndBound {
   std::vector<PartialCost> partial;
   std::vector<double> key, best_keys;
   std::array<std::vector<int>, 2> order;  // per thread
-  int mu = 0, kept = 0;                   // μ; keys in best_keys (at most μ)
+  int mu = 0;                             // μ
   const double* data = nullptr;
   Eigen::Index rows = 0, stride = 0, cols = 0;
   const double* offset = nullptr;
@@ -351,6 +351,9 @@ struct PreviewProblem::BranchAndBound {
   // published under `lock` by completed(), read without it by behind().
   alignas(64) std::atomic<double> threshold{0}, best_cost{0};
   std::atomic_flag lock = ATOMIC_FLAG_INIT;
+  // Keys in best_keys (at most μ), written under `lock`: on the lock's line, not on the line of
+  // the vectors both threads read (each write there cost the other thread a miss).
+  int kept = 0;
 
   // Sizes the buffers for `n` candidates (allocates only when n exceeds every earlier batch).
   void prepare_bounds(Eigen::Index n) {
@@ -843,15 +846,24 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       // surface (an edge, higher than the foot's ground by more than the foot's radius) the gap
       // is measured across the shin: below a shin inclined by θ it is clearance / cos θ
       // vertically (measured: a stair edge 2.8 cm below a 45° shin touched its 2 cm capsule).
+      // (edge_gap on its first use: most samples lie over the foot's own ground, and its two
+      // square roots and two divisions were a sixth of cost_rest's time.)
       const Vec3 shin = knee - feet3[l];
-      const double cos_t = std::max(shin.head<2>().norm() / std::max(shin.norm(), 1e-9), 0.3);
-      const double edge_gap = c_.shin_clearance / cos_t;
+      double edge_gap = -1.0;
       // Where the terrain rises between two samples (an edge towards the knee), the edge is
       // located by two bisections and the shin checked where it crosses it (measured: a stair
       // riser 1 cm past a sample was missed by the samples alone). Where it falls, the lower
       // shin end is the sample before, already checked.
       auto check = [&](double ground, double z) {
-        const double gap = ground > ground_z[l] + p_.foot_radius ? edge_gap : c_.shin_clearance;
+        double gap = c_.shin_clearance;
+        if (ground > ground_z[l] + p_.foot_radius) {
+          if (edge_gap < 0.0) {
+            const double cos_t =
+                std::max(shin.head<2>().norm() / std::max(shin.norm(), 1e-9), 0.3);
+            edge_gap = c_.shin_clearance / cos_t;
+          }
+          gap = edge_gap;
+        }
         const double shortfall = ground + gap - z;
         if (shortfall > 0.0) terrain_v2 += shortfall * shortfall;
       };
