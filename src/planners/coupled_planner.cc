@@ -842,13 +842,29 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       const Vec3& hip = hips[l];
       const Vec3& knee = knees[l];
       hfe_check(l, R, hip, knee, false);
+      const Vec3 shin = knee - feet3[l];
+      // The samples and the bisections between them lie on the shin from u = 1/S to 1. Where the
+      // terrain under that stretch (TerrainModel::max_height) is no higher than the foot's own
+      // ground, every gap is the clearance; if it also lies below the stretch's lowest point by
+      // more than the clearance, no sample can fall short: skip them, the cost is the same (ours:
+      // the samples were over half of cost_rest's time on the stepping stones; there 87 % of the
+      // shins are skipped).
+      {
+        const Vec3 lo_end = feet3[l] + (1.0 / c_.shin_samples) * shin, hi_end = feet3[l] + shin;
+        const double top = terrain_.max_height(std::min(lo_end.x(), hi_end.x()) - 1e-9,
+                                               std::min(lo_end.y(), hi_end.y()) - 1e-9,
+                                               std::max(lo_end.x(), hi_end.x()) + 1e-9,
+                                               std::max(lo_end.y(), hi_end.y()) + 1e-9);
+        if (top <= ground_z[l] + p_.foot_radius &&
+            top + c_.shin_clearance + 1e-9 < std::min(lo_end.z(), hi_end.z()))
+          continue;
+      }
       // Over the foot's own ground the shin rises from the foot: a vertical gap. Over a raised
       // surface (an edge, higher than the foot's ground by more than the foot's radius) the gap
       // is measured across the shin: below a shin inclined by θ it is clearance / cos θ
       // vertically (measured: a stair edge 2.8 cm below a 45° shin touched its 2 cm capsule).
       // (edge_gap on its first use: most samples lie over the foot's own ground, and its two
       // square roots and two divisions were a sixth of cost_rest's time.)
-      const Vec3 shin = knee - feet3[l];
       double edge_gap = -1.0;
       // Where the terrain rises between two samples (an edge towards the knee), the edge is
       // located by two bisections and the shin checked where it crosses it (measured: a stair

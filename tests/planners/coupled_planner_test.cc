@@ -186,6 +186,68 @@ struct BatchSetup {
   MatX X;
 };
 
+// The four queries of a terrain and nothing else: TerrainModel's own max_height (+inf, no shin
+// run skipped) and distance_to_cheap (every ring searched).
+class PlainTerrain final : public terrain::TerrainModel {
+ public:
+  explicit PlainTerrain(const terrain::TerrainModel& t) : t_(t) {}
+  double height(double x, double y) const override { return t_.height(x, y); }
+  Vec3 normal(double x, double y) const override { return t_.normal(x, y); }
+  double cost(double x, double y) const override { return t_.cost(x, y); }
+  bool known(double x, double y) const override { return t_.known(x, y); }
+
+ private:
+  const terrain::TerrainModel& t_;
+};
+
+// TerrainSpec's shortcuts in the cost, the shin samples skipped under its max_height and the
+// distance to a cheap cell started at its bound, leave every cost as the plain queries give it,
+// bit for bit: every built-in terrain, standing starts every 0.25 m from the start to the goal
+// (where all four feet have ground), candidates around the nominal crawl and across the box.
+// Most of them violate the terrain constraint (shins, footholds), some do not.
+TEST(CoupledPlanner, TerrainShortcutsKeepTheCost) {
+  VecX lo, hi;
+  params().preview.bounds(lo, hi);
+  const VecX nominal = params().preview.nominal();
+  long evaluations = 0, violating = 0;
+  srand(3);
+  for (const std::string& name : terrain::TerrainSpec::builtin_names()) {
+    const terrain::TerrainSpec t = terrain::TerrainSpec::load(name);
+    const PlainTerrain plain(t);
+    PreviewProblem fast(params().preview, params().cost, t);
+    PreviewProblem slow(params().preview, params().cost, plain);
+    const Vec2 a(t.start().x, t.start().y), b = t.goal();
+    const int steps = static_cast<int>((b - a).norm() / 0.25);
+    for (int i = 0; i <= steps; ++i) {
+      const Vec2 at = a + (b - a) * (static_cast<double>(i) / std::max(steps, 1));
+      const PreviewStart start = standing(t, at);
+      bool ground = std::isfinite(start.com_pos.z());
+      for (const Vec3& f : start.feet) ground = ground && std::isfinite(f.z());
+      if (!ground) continue;
+      for (PreviewProblem* p : {&fast, &slow}) {
+        p->set_start(start);
+        p->set_command(Vec2(0.1, 0.0));
+      }
+      for (int k = 0; k < 60; ++k) {
+        const VecX u = 0.5 * (VecX::Random(lo.size()).array() + 1.0).matrix();
+        const VecX x = k % 2 ? VecX(lo + (hi - lo).cwiseProduct(u))
+                             : VecX((nominal + 0.15 * (hi - lo).cwiseProduct(u - VecX::Constant(
+                                                                     lo.size(), 0.5)))
+                                        .cwiseMax(lo)
+                                        .cwiseMin(hi));
+        const CostBreakdown bf = fast.breakdown(x), bs = slow.breakdown(x);
+        ASSERT_EQ(bf.total, bs.total) << name << " start " << i << " candidate " << k;
+        ASSERT_EQ(bf.terrain_violation, bs.terrain_violation) << name;
+        ++evaluations;
+        violating += bs.terrain_violation > 0;
+      }
+    }
+  }
+  EXPECT_GT(evaluations, 3000);
+  EXPECT_GT(violating, evaluations / 10) << violating << " of " << evaluations;
+  EXPECT_GT(evaluations - violating, evaluations / 50) << violating << " of " << evaluations;
+}
+
 // A generation evaluated by two threads (PreviewProblem::evaluate_batch with its worker, both
 // claiming columns from a shared counter) gives exactly the serial costs and counts every column
 // once, on the stepping stones from random decision vectors inside the bounds, for any number of

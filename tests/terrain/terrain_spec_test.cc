@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -428,6 +429,41 @@ TEST(TerrainSpecCost, DistanceToCheapEqualsTheRingSearch) {
   }
   // The points far from every cheap cell, where the bound skips rings, are many.
   EXPECT_GT(far, points / 20) << far << " of " << points;
+}
+
+// max_height bounds height() from above over a box, on every built-in terrain: random boxes up
+// to 0.4 m wide over and past each terrain, 20 random points in each; on a box over one flat top
+// it is that top (so the coupled cost can skip the shin samples there).
+TEST(TerrainSpec, MaxHeightBoundsTheHeightInABox) {
+  std::mt19937_64 rng(5);
+  long tight = 0, boxes = 0;
+  for (const std::string& name : TerrainSpec::builtin_names()) {
+    const TerrainSpec t = TerrainSpec::load(name);
+    const Bounds& b = t.bounds();
+    std::uniform_real_distribution<double> ux(b.min_x - 0.2, b.max_x + 0.2),
+        uy(b.min_y - 0.2, b.max_y + 0.2), size(0.0, 0.4), unit(0.0, 1.0);
+    for (int k = 0; k < 2000; ++k) {
+      const double x0 = ux(rng), y0 = uy(rng), x1 = x0 + size(rng), y1 = y0 + 0.5 * size(rng);
+      const double top = t.max_height(x0, y0, x1, y1);
+      double highest = -std::numeric_limits<double>::infinity();
+      for (int j = 0; j < 20; ++j) {
+        const double x = x0 + (x1 - x0) * unit(rng), y = y0 + (y1 - y0) * unit(rng);
+        const double h = t.height(x, y);
+        if (std::isnan(h)) continue;
+        ASSERT_LE(h, top) << name << " at (" << x << ", " << y << ")";
+        highest = std::max(highest, h);
+      }
+      for (const auto& [x, y] : {std::pair{x0, y0}, std::pair{x1, y1}, std::pair{x0, y1}}) {
+        const double h = t.height(x, y);
+        if (!std::isnan(h)) ASSERT_LE(h, top) << name << " corner (" << x << ", " << y << ")";
+      }
+      ++boxes;
+      tight += std::isfinite(highest) && top == highest;
+    }
+  }
+  EXPECT_GT(tight, boxes / 4) << tight << " of " << boxes;  // often exact: a box over one top
+  const TerrainSpec flat = TerrainSpec::load("flat");
+  EXPECT_EQ(flat.max_height(0.5, -0.2, 0.8, 0.1), flat.height(0.6, 0.0));
 }
 
 TEST(Features, TableIBarrier) {

@@ -2,6 +2,7 @@
 // The terrain as the planners and the controller see it (DESIGN.md, "Terrain as an interface").
 // The exact terrain (TerrainSpec) and the sensed map (mapping::TerrainMap) both implement it.
 #include <array>
+#include <limits>
 
 #include "quadstep/core/types.h"
 
@@ -26,6 +27,17 @@ class TerrainModel {
   // `range`; `range` if none is found. The coupled planner's gradient out of an expensive plateau
   // (a foothold in a gap). This default tests every ring in order; a model may skip rings it
   // knows to be expensive, and must return the same value.
+  // An upper bound of height() over the box [x0, x1] × [y0, y1] (points without a surface left
+  // out): the coupled cost skips a shin's terrain samples where the ground under it lies well
+  // below it. This default, +inf, never lets it skip.
+  virtual double max_height(double x0, double y0, double x1, double y1) const {
+    (void)x0;
+    (void)y0;
+    (void)x1;
+    (void)y1;
+    return std::numeric_limits<double>::infinity();
+  }
+
   virtual double distance_to_cheap(double x, double y, double limit, double step,
                                    double range) const {
     return ring_search(x, y, limit, step, range, 0.0, [this](double px, double py) {

@@ -106,6 +106,8 @@ class TerrainSpec : public TerrainModel {
   // stepping stones, every ring up to ~8 cm).
   double distance_to_cheap(double x, double y, double limit, double step,
                            double range) const override;
+  // The highest point of the elements the index lists in the blocks over the box (block_max_).
+  double max_height(double x0, double y0, double x1, double y1) const override;
 
   // ---- the spec itself ----
   const std::string& name() const { return name_; }
@@ -204,6 +206,11 @@ class TerrainSpec : public TerrainModel {
   // listed there (top_at's answer anywhere in the cell), or -1: most of a course's cells.
   std::vector<int> index_uniform_;
   std::vector<double> index_top_;  // that box's top, NaN for the other cells (height())
+  // Per block of kMaxBlock × kMaxBlock cells (10 cm), the highest point of every element listed
+  // in them (-inf for none): max_height's bound.
+  static constexpr int kMaxBlock = 4;
+  int max_nx_ = 0, max_ny_ = 0;
+  std::vector<double> block_max_;
   Bounds bounds_;
 
   HeightDeviationParams cost_params_;
