@@ -642,9 +642,8 @@ double PreviewProblem::total_cost(const PartialCost& pc) const {
 // the threshold, the foothold region and the reach box. The other terms only add to the squared
 // violations (cost_rest), and total_cost is monotone in each part, so this is a lower bound.
 double PreviewProblem::cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& pc) {
-  preview::rollout(p_, start_, x, work_);
-  const double yaw = start_.rpy.z();
-  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  preview::rollout(p_, start_, heading_, x, work_);
+  const double cy = heading_.c, sy = heading_.s;
   const double r = p_.stability_margin;
   const double h = p_.body_height;
   pc.total_time = pc.cot = pc.terrain = 0.0;
@@ -706,7 +705,7 @@ double PreviewProblem::cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& 
       // The foothold region (34 × 28 cm, Fig. 7) around the stance frame of the touch-down CoM:
       // a bound of the variables for the authors' footshift, a reach violation for the step.
       if (p_.foothold_variable == preview::PreviewParams::FootholdVariable::kLiftoff)
-        pc.reach_v2 += preview::region_excess(p_, static_cast<Foot>(ph.swing), c, f, yaw)
+        pc.reach_v2 += preview::region_excess(p_, static_cast<Foot>(ph.swing), c, f, heading_)
                            .squaredNorm();
       // The cost of the foot's footprint: the highest over its centre and ±footprint in x and y
       // (ours: the foot sphere's radius plus the swing's tracking error lands it there).
@@ -744,8 +743,7 @@ double PreviewProblem::cost_bound(const Eigen::Ref<const VecX>& x, PartialCost& 
 // shin keep-out, the HFE ranges and the shins along the predicted trunk poses (4)-(7). Returns
 // the cost.
 double PreviewProblem::cost_rest(PartialCost& pc) const {
-  const double yaw = start_.rpy.z();
-  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  const double cy = heading_.c, sy = heading_.s;
   // Ground under each foot (the start of its shin): the start feet are sphere centres; a new
   // foothold's ground is looked up at its touch-down below.
   std::array<double, kNumLegs> ground_z;

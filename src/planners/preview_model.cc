@@ -197,11 +197,16 @@ VecX PreviewParams::nominal() const {
 
 Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
                  const Vec2& v, double yaw) {
+  return foothold_xy(p, f, com_xy, liftoff_xy, v, Heading(yaw));
+}
+
+Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
+                 const Vec2& v, const Heading& heading) {
   // Authors: CoM at the end of the phase + stance posture + footshift (horizontal frame).
   if (p.foothold_variable == PreviewParams::FootholdVariable::kCom)
-    return com_xy + rotate(p.stance[idx(f)] + v, yaw);
+    return com_xy + heading.to_world(p.stance[idx(f)] + v);
   // Ours: lift-off position + step (horizontal frame).
-  return liftoff_xy + rotate(v, yaw);
+  return liftoff_xy + heading.to_world(v);
 }
 
 Vec2 foothold_variables(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
@@ -213,7 +218,12 @@ Vec2 foothold_variables(const PreviewParams& p, Foot f, const Vec2& com_xy, cons
 
 Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& foothold_xy,
                    double yaw) {
-  const Vec2 off = rotate(foothold_xy - com_xy, -yaw) - p.stance[idx(f)];
+  return region_excess(p, f, com_xy, foothold_xy, Heading(yaw));
+}
+
+Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& foothold_xy,
+                   const Heading& heading) {
+  const Vec2 off = heading.to_horizontal(foothold_xy - com_xy) - p.stance[idx(f)];
   return (off.cwiseAbs() - p.footshift).cwiseMax(0.0);
 }
 
@@ -229,7 +239,11 @@ Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration) 
 
 void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref<const VecX>& x,
              Rollout& out) {
-  const double yaw = start.rpy.z();
+  rollout(p, start, Heading(start.rpy.z()), x, out);
+}
+
+void rollout(const PreviewParams& p, const PreviewStart& start, const Heading& heading,
+             const Eigen::Ref<const VecX>& x, Rollout& out) {
   const Vec3 up = Vec3::UnitZ();
   State s = horizontal_state(p, start.com_pos, start.com_vel, start.com_acc, start.cop);
   FootArray<Vec2> feet;
@@ -239,7 +253,7 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref
     ph.slot = (start.slot + i) % kNumSlots;
     ph.swing = kScheduleSwing[ph.slot];
     ph.duration = std::max(0.0, x[Layout::duration(ph.slot)]);
-    ph.cop_shift = rotate(x.segment<2>(Layout::cop_shift(ph.slot)), yaw) +
+    ph.cop_shift = heading.to_world(x.segment<2>(Layout::cop_shift(ph.slot))) +
                    stabilizing_shift(p, s, ph.duration);
     ph.start = s;
     ph.feet_start = feet;
@@ -248,7 +262,8 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref
     s = ph.end;
     if (ph.swing >= 0)
       feet[ph.swing] = foothold_xy(p, static_cast<Foot>(ph.swing), s.com_pos.head<2>(),
-                                   feet[ph.swing], x.segment<2>(Layout::footshift(ph.slot)), yaw);
+                                   feet[ph.swing], x.segment<2>(Layout::footshift(ph.slot)),
+                                   heading);
     ph.feet_end = feet;
   }
 }

@@ -175,5 +175,20 @@ TEST(CartTable, RejectsInvalidPhases) {
   EXPECT_THROW(CartTablePhase(s0, 0.5, Vec2::Zero(), Vec3::UnitX()), std::invalid_argument);
 }
 
+
+// Heading's rotations are shift_to_world's by the yaw and by minus the yaw, bit for bit, over
+// yaws around the circle and past it (the coupled cost computes them once per start).
+TEST(CartTable, HeadingRotatesAsShiftToWorld) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> yaw(-7.0, 7.0), u(-1.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double a = yaw(rng);
+    const Heading h(a);
+    const Vec2 v(u(rng), u(rng));
+    ASSERT_EQ(h.to_world(v), shift_to_world(v, a)) << a;
+    ASSERT_EQ(h.to_horizontal(v), shift_to_world(v, -a)) << a;
+  }
+}
+
 }  // namespace
 }  // namespace quadstep::planners::preview

@@ -97,7 +97,10 @@ class PreviewProblem final : public optim::Objective {
   PreviewProblem(const PreviewParams& preview, const CostParams& cost,
                  const terrain::TerrainModel& terrain);
 
-  void set_start(const PreviewStart& start) { start_ = start; }
+  void set_start(const PreviewStart& start) {
+    start_ = start;
+    heading_ = preview::Heading(start.rpy.z());
+  }
   // Desired horizontal CoM velocity (world frame).
   void set_command(const Vec2& velocity) { command_ = velocity; }
   const PreviewStart& start() const { return start_; }
@@ -162,6 +165,7 @@ class PreviewProblem final : public optim::Objective {
   // (0, 1: lower, upper) and by swing_hfe_margin (2, 3).
   FootArray<std::array<Vec2, 4>> hfe_limit_dir_{};
   PreviewStart start_;
+  preview::Heading heading_;  // the start's yaw (rollouts, the foothold region, the trunk)
   Vec2 command_ = Vec2::Zero();
   preview::Rollout work_{};  // the last candidate's rollout
   PartialCost scratch_;       // evaluate()'s

@@ -12,6 +12,8 @@
 // All quantities are in the world frame; a CoP shift given in the horizontal frame H (the
 // decision variables of eq. 8) is rotated by the base yaw first (shift_to_world). Fixed-size
 // types only: nothing allocates.
+#include <cmath>
+
 #include "quadstep/core/types.h"
 
 namespace quadstep::planners::preview {
@@ -29,6 +31,19 @@ struct State {
 
 // A CoP shift expressed in the horizontal frame, rotated into the world frame.
 Vec2 shift_to_world(const Vec2& shift_h, double yaw);
+
+// A yaw's rotations with the cosines and sines computed once: to_world(v) is
+// shift_to_world(v, yaw) and to_horizontal(v) is shift_to_world(v, −yaw), bit for bit (the same
+// expressions; a cycle's rollouts rotate by one fixed yaw about fifteen times each).
+struct Heading {
+  explicit Heading(double yaw = 0.0)
+      : c(std::cos(yaw)), s(std::sin(yaw)), c_back(std::cos(-yaw)), s_back(std::sin(-yaw)) {}
+  Vec2 to_world(const Vec2& v) const { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
+  Vec2 to_horizontal(const Vec2& v) const {
+    return {c_back * v.x() - s_back * v.y(), s_back * v.x() + c_back * v.y()};
+  }
+  double c, s, c_back, s_back;
+};
 
 // One phase: the coefficients of eq. (3) for a start state, duration, CoP shift and support
 // plane, evaluated at any t in [0, T] (t is clamped to it). T = 0 is a valid, instantaneous

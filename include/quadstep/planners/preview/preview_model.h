@@ -200,12 +200,17 @@ Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration);
 // needed for the cost). No allocation.
 void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref<const VecX>& x,
              Rollout& out);
+// The same with Heading(start.rpy.z()) given (the coupled cost keeps one per start).
+void rollout(const PreviewParams& p, const PreviewStart& start, const Heading& heading,
+             const Eigen::Ref<const VecX>& x, Rollout& out);
 
 // Foothold xy of foot `f` from its two decision variables `v` (horizontal frame), for a CoM at
 // `com_xy` at the end of the swing phase and the foot's lift-off position `liftoff_xy`
 // (PreviewParams::foothold_variable says which one anchors it).
 Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
                  const Vec2& v, double yaw);
+Vec2 foothold_xy(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
+                 const Vec2& v, const Heading& heading);
 // The inverse: the decision variables that put foot `f` at `target_xy`.
 Vec2 foothold_variables(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& liftoff_xy,
                         const Vec2& target_xy, double yaw);
@@ -214,6 +219,8 @@ Vec2 foothold_variables(const PreviewParams& p, Foot f, const Vec2& com_xy, cons
 // within its bounds.
 Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& foothold_xy,
                    double yaw);
+Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec2& foothold_xy,
+                   const Heading& heading);
 
 // ---- geometry (support polygon, support plane) ----
 
