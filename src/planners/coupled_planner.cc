@@ -780,8 +780,18 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       feet3[ph.swing] =
           Vec3(f.x(), f.y(),
                (std::isfinite(z0) ? z0 : feet3[ph.swing].z() - p_.foot_radius) + p_.foot_radius);
+      // (Skipped where the terrain along the three samples, TerrainModel::max_height, rises
+      // no more than shin_step: then none of them does.)
       const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
-      for (int k = 1; k <= 3 && std::isfinite(z0); ++k) {
+      const double s1 = side * c_.shin_length / 3.0, s3 = side * c_.shin_length;
+      const double top =
+          std::isfinite(z0)
+              ? terrain_.max_height(std::min(f.x() + s1 * cy, f.x() + s3 * cy) - 1e-9,
+                                    std::min(f.y() + s1 * sy, f.y() + s3 * sy) - 1e-9,
+                                    std::max(f.x() + s1 * cy, f.x() + s3 * cy) + 1e-9,
+                                    std::max(f.y() + s1 * sy, f.y() + s3 * sy) + 1e-9)
+              : 0.0;
+      for (int k = 1; k <= 3 && std::isfinite(z0) && top - z0 - c_.shin_step > 0.0; ++k) {
         const double s = side * c_.shin_length * k / 3.0;
         const double rise = terrain_.height(f.x() + s * cy, f.y() + s * sy) - z0 - c_.shin_step;
         if (rise > 0.0) terrain_v2 += rise * rise;
