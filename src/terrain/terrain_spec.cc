@@ -765,25 +765,26 @@ double TerrainSpec::cheap_distance_bound(double x, double y, double limit) const
 }
 
 double TerrainSpec::max_height(double x0, double y0, double x1, double y1) const {
-  // The cells top_at maps the box's corners to (its mapping is monotone in x and y), clipped to
-  // the index: outside it there is no surface.
+  // The blocks of the cells top_at maps the box's corners to (its mapping is monotone in x and
+  // y; a block index is the cell index over kMaxBlock, here from the scaled coordinate, which is
+  // exact: kMaxBlock is a power of two), clipped to the index: outside it there is no surface.
+  // Blocks, not cells: a looser bound for a quarter of the lookups or fewer (measured on the
+  // stones and the stairs, 10 cm blocks skip 87 % and 85 % of the shins' sample runs, the cells
+  // 88 % and 87 %, and the cost's rest was faster with the blocks).
+  static_assert((kMaxBlock & (kMaxBlock - 1)) == 0);
   const double ninf = -std::numeric_limits<double>::infinity();
-  if (index_nx_ == 0) return ninf;
-  const double fx0 = (x0 - index_origin_.x()) * index_inv_cell_;
-  const double fy0 = (y0 - index_origin_.y()) * index_inv_cell_;
-  const double fx1 = (x1 - index_origin_.x()) * index_inv_cell_;
-  const double fy1 = (y1 - index_origin_.y()) * index_inv_cell_;
-  if (!(fx1 >= 0.0 && fy1 >= 0.0 && fx0 < index_nx_ && fy0 < index_ny_)) return ninf;
-  const int ix0 = fx0 > 0.0 ? static_cast<int>(fx0) : 0, iy0 = fy0 > 0.0 ? static_cast<int>(fy0) : 0;
-  const int ix1 = std::min(static_cast<int>(fx1), index_nx_ - 1);
-  const int iy1 = std::min(static_cast<int>(fy1), index_ny_ - 1);
-  // The blocks of those cells (a looser bound than the cells', for a quarter of the lookups or
-  // fewer: measured on the stones and the stairs, 10 cm blocks skip 87 % and 85 % of the shins'
-  // sample runs, the cells 88 % and 87 %, and the cost's rest was faster with the blocks).
+  const double inv = index_inv_cell_ * (1.0 / kMaxBlock);
+  const double bx0 = (x0 - index_origin_.x()) * inv, by0 = (y0 - index_origin_.y()) * inv;
+  const double bx1 = (x1 - index_origin_.x()) * inv, by1 = (y1 - index_origin_.y()) * inv;
+  if (!(bx1 >= 0.0 && by1 >= 0.0 && bx0 < max_nx_ && by0 < max_ny_)) return ninf;
+  const int ix0 = bx0 > 0.0 ? static_cast<int>(bx0) : 0, iy0 = by0 > 0.0 ? static_cast<int>(by0) : 0;
+  const int ix1 = std::min(static_cast<int>(bx1), max_nx_ - 1);
+  const int iy1 = std::min(static_cast<int>(by1), max_ny_ - 1);
   double m = ninf;
-  for (int by = iy0 / kMaxBlock; by <= iy1 / kMaxBlock; ++by)
-    for (int bx = ix0 / kMaxBlock; bx <= ix1 / kMaxBlock; ++bx)
-      m = std::max(m, block_max_[static_cast<size_t>(by) * max_nx_ + bx]);
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    const double* row = &block_max_[static_cast<size_t>(iy) * max_nx_];
+    for (int ix = ix0; ix <= ix1; ++ix) m = std::max(m, row[ix]);
+  }
   return m;
 }
 
