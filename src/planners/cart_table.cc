@@ -36,7 +36,12 @@ CartTablePhase::CartTablePhase(const State& s0, double duration, const Vec2& cop
 State CartTablePhase::at(double t) const {
   if (duration_ == 0.0) return s0_;
   t = std::clamp(t, 0.0, duration_);
-  const double ep = std::exp(omega_ * t), em = std::exp(-omega_ * t);
+  return at(t, std::exp(omega_ * t));
+}
+
+State CartTablePhase::at(double t, double ep) const {
+  if (duration_ == 0.0) return s0_;
+  const double em = std::exp(-omega_ * t);
   const double s = t / duration_;
   const Vec2 cop_rate = shift_ / duration_;
   State st;

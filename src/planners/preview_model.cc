@@ -228,12 +228,17 @@ Vec2 region_excess(const PreviewParams& p, Foot f, const Vec2& com_xy, const Vec
 }
 
 Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration) {
+  if (duration <= 1e-9) return Vec2::Zero();
+  const double omega = std::sqrt(p.gravity / p.body_height);
+  return stabilizing_shift(s, omega, duration, std::exp(omega * duration));
+}
+
+Vec2 stabilizing_shift(const State& s, double omega, double duration, double exp_omega_t) {
   // With e = ξ − p (ξ = x + ẋ/ω, the divergent component of the cart-table) and p(t) = p0 + δp
   // t/T, e(T) = e^{ωT}(e0 − δp/(ωT)) + δp/(ωT); this δp gives e(T) = 0.
   if (duration <= 1e-9) return Vec2::Zero();
-  const double omega = std::sqrt(p.gravity / p.body_height);
   const Vec2 e0 = s.com_pos.head<2>() + s.com_vel.head<2>() / omega - s.cop.head<2>();
-  const double E = std::exp(omega * duration);
+  const double E = exp_omega_t;
   return (omega * duration * E / (E - 1.0)) * e0;
 }
 
@@ -245,6 +250,10 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Eigen::Ref
 void rollout(const PreviewParams& p, const PreviewStart& start, const Heading& heading,
              const Eigen::Ref<const VecX>& x, Rollout& out) {
   const Vec3 up = Vec3::UnitZ();
+  // The model's ω: every phase's pendulum is body_height tall (horizontal_state, and a level
+  // support plane keeps it), so e^{ωT} serves the stabilizing shift and the phase's end state
+  // alike (checked against the phase's own ω; the same values as with two exponentials).
+  const double omega = std::sqrt(p.gravity / p.body_height);
   State s = horizontal_state(p, start.com_pos, start.com_vel, start.com_acc, start.cop);
   FootArray<Vec2> feet;
   for (int i = 0; i < kNumLegs; ++i) feet[i] = start.feet[i].head<2>();
@@ -253,12 +262,14 @@ void rollout(const PreviewParams& p, const PreviewStart& start, const Heading& h
     ph.slot = (start.slot + i) % kNumSlots;
     ph.swing = kScheduleSwing[ph.slot];
     ph.duration = std::max(0.0, x[Layout::duration(ph.slot)]);
+    const double E = std::exp(omega * ph.duration);
     ph.cop_shift = heading.to_world(x.segment<2>(Layout::cop_shift(ph.slot))) +
-                   stabilizing_shift(p, s, ph.duration);
+                   stabilizing_shift(s, omega, ph.duration, E);
     ph.start = s;
     ph.feet_start = feet;
     // Eqs. (2)-(3) in closed form; the vertical is the model's constant pendulum height.
-    propagate(s, ph.duration, ph.cop_shift, up, ph.end, p.gravity);
+    const CartTablePhase phase(s, ph.duration, ph.cop_shift, up, p.gravity);
+    ph.end = phase.omega() == omega ? phase.end(E) : phase.end();
     s = ph.end;
     if (ph.swing >= 0)
       feet[ph.swing] = foothold_xy(p, static_cast<Foot>(ph.swing), s.com_pos.head<2>(),

@@ -63,7 +63,10 @@ class ZigguratNormal {
       const std::uint64_t bits = g();
       const int i = static_cast<int>(bits & 0x7f);  // layer
       // Signed uniform in (−1, 1) from the top 53 bits.
-      const double u = 2.0 * ((static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53) - 1.0;
+      // (Through int64: the 53-bit value converts in one instruction, exactly as from uint64.)
+      const double u =
+          2.0 * ((static_cast<double>(static_cast<std::int64_t>(bits >> 11)) + 0.5) * 0x1.0p-53) -
+          1.0;
       // Inside the layer's rectangle under the next one: accept at once (~99 %).
       if (std::abs(u) < ratio_[i]) return u * x_[i];
       if (i == 0) return tail(g, u < 0.0);
@@ -81,7 +84,7 @@ class ZigguratNormal {
  private:
   template <typename Engine>
   static double uniform(Engine& g) {  // in (0, 1)
-    return (static_cast<double>(g() >> 11) + 0.5) * 0x1.0p-53;
+    return (static_cast<double>(static_cast<std::int64_t>(g() >> 11)) + 0.5) * 0x1.0p-53;
   }
   // Beyond R (Marsaglia 1964): x = R + a with a ~ Exp(R) accepted with probability e^{−a²/2}.
   template <typename Engine>

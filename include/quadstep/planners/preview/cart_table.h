@@ -57,6 +57,8 @@ class CartTablePhase {
   // State at time t since the phase start.
   State at(double t) const;
   State end() const { return at(duration_); }
+  // end() with e^{ωT} given (a caller that has it already: std::exp(omega() * duration())).
+  State end(double exp_omega_t) const { return at(duration_, exp_omega_t); }
 
   double duration() const { return duration_; }
   double omega() const { return omega_; }
@@ -72,6 +74,7 @@ class CartTablePhase {
   Vec2 shift_;
   double height_, omega_, dz_;
   Vec2 beta1_ = Vec2::Zero(), beta2_ = Vec2::Zero();
+  State at(double t, double ep) const;  // at(t) with ep = e^{ωt}
 };
 
 // End state of a phase (s1 = state at T).

@@ -195,6 +195,8 @@ using Rollout = std::array<PhaseRollout, kNumSlots>;
 // (the cost landscape of the unstable cart-table in the authors' parametrization is then far
 // better conditioned for a small CMA-ES budget). The map is a bijection for a given state.
 Vec2 stabilizing_shift(const PreviewParams& p, const State& s, double duration);
+// The same with the model's ω and e^{ωT} given.
+Vec2 stabilizing_shift(const State& s, double omega, double duration, double exp_omega_t);
 
 // Rolls out the 6 phases of x from `start` (horizontal part only; z of the footholds is not
 // needed for the cost). No allocation.
