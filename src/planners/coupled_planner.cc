@@ -380,6 +380,11 @@ struct PreviewProblem::BranchAndBound {
   // A completed candidate: its cost, and its key into the sorted μ smallest.
   void completed(double cost, double k) {
     if (std::isnan(k)) k = std::numeric_limits<double>::infinity();  // NaN ranks worst
+    // Neither among the μ smallest keys nor below the best cost: nothing to record, and no lock
+    // (the published values only fall, so a stale one still says so).
+    if (k >= threshold.load(std::memory_order_relaxed) &&
+        !(cost < best_cost.load(std::memory_order_relaxed)))
+      return;
     while (lock.test_and_set(std::memory_order_acquire)) std::this_thread::yield();
     if (cost < best_cost.load(std::memory_order_relaxed))
       best_cost.store(cost, std::memory_order_relaxed);
