@@ -112,20 +112,25 @@ BENCHMARK(BM_Generation)
 // A foothold's distance to the nearest cheap cell (the cost's gradient out of a gap, cost_rest):
 // arg 0 = 0 the plain ring search of TerrainModel, 1 TerrainSpec's, which starts past its bound
 // (the same values). Points drawn over the stepping stones where the cost is above the planner's
-// threshold: the footholds that need it.
+// threshold (the footholds that need it): arg 1 = 0 all of them (most deep in the gaps), 1 those
+// within 15 cm of a cheap point (as the planner's footholds, ~8 cm on average). A variant that
+// also let each direction pass over the rings its points' cells showed expensive took 167–170 ns
+// against 191–210 ns on the near points, but 193–195 ns against 134 ns on all of them: left out.
 void BM_DistanceToCheap(benchmark::State& state) {
-  const bool bounded = state.range(0) != 0;
+  const bool bounded = state.range(0) != 0, near = state.range(1) != 0;
   const auto t = terrain::TerrainSpec::load("stepping_stones");
   const double limit = params().cost.terrain_threshold;
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> ux(t.bounds().min_x, t.bounds().max_x),
       uy(t.bounds().min_y, t.bounds().max_y);
   std::vector<Vec2> points;
+  const terrain::TerrainModel& plain = t;
   while (points.size() < 4096) {
     const Vec2 p(ux(rng), uy(rng));
-    if (t.cost(p.x(), p.y()) > limit) points.push_back(p);
+    if (t.cost(p.x(), p.y()) > limit &&
+        (!near || plain.TerrainModel::distance_to_cheap(p.x(), p.y(), limit, 0.01, 0.3) <= 0.15))
+      points.push_back(p);
   }
-  const terrain::TerrainModel& plain = t;
   double sum = 0;
   size_t k = 0;
   for (auto _ : state) {
@@ -136,7 +141,9 @@ void BM_DistanceToCheap(benchmark::State& state) {
   benchmark::DoNotOptimize(sum);
   state.counters["mean_distance_m"] = sum / state.iterations();
 }
-BENCHMARK(BM_DistanceToCheap)->Arg(0)->Arg(1)->ArgName("bounded");
+BENCHMARK(BM_DistanceToCheap)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"bounded", "near"});
 
 // One cycle (6 phases) of CMA-ES, warm and (when infeasible) the cold retry, from the states a
 // receding-horizon walk on flat ground visits (the first 20 replans after the launch). With

@@ -455,7 +455,9 @@ TEST(TerrainSpec, MaxHeightBoundsTheHeightInABox) {
       }
       for (const auto& [x, y] : {std::pair{x0, y0}, std::pair{x1, y1}, std::pair{x0, y1}}) {
         const double h = t.height(x, y);
-        if (!std::isnan(h)) ASSERT_LE(h, top) << name << " corner (" << x << ", " << y << ")";
+        if (!std::isnan(h)) {
+          ASSERT_LE(h, top) << name << " corner (" << x << ", " << y << ")";
+        }
       }
       ++boxes;
       tight += std::isfinite(highest) && top == highest;
