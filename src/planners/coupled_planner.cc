@@ -762,6 +762,12 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
   const Vec2 heading(cy, sy);
   double& terrain_v2 = pc.terrain_v2;
   double& reach_v2 = pc.reach_v2;
+  // An upper bound of the terrain's height along the segment a–b (TerrainModel::max_height over
+  // its box, a nanometre wider for the rounding of the points on it).
+  auto top_between = [this](const Vec2& a, const Vec2& b) {
+    return terrain_.max_height(std::min(a.x(), b.x()) - 1e-9, std::min(a.y(), b.y()) - 1e-9,
+                               std::max(a.x(), b.x()) + 1e-9, std::max(a.y(), b.y()) + 1e-9);
+  };
 
   for (int i = 0; i < kNumSlots; ++i) {
     const PhaseSummary& ph = pc.phases[i];
@@ -789,13 +795,7 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       // no more than shin_step: then none of them does.)
       const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
       const double s1 = side * c_.shin_length / 3.0, s3 = side * c_.shin_length;
-      const double top =
-          std::isfinite(z0)
-              ? terrain_.max_height(std::min(f.x() + s1 * cy, f.x() + s3 * cy) - 1e-9,
-                                    std::min(f.y() + s1 * sy, f.y() + s3 * sy) - 1e-9,
-                                    std::max(f.x() + s1 * cy, f.x() + s3 * cy) + 1e-9,
-                                    std::max(f.y() + s1 * sy, f.y() + s3 * sy) + 1e-9)
-              : 0.0;
+      const double top = std::isfinite(z0) ? top_between(f + s1 * heading, f + s3 * heading) : 0.0;
       for (int k = 1; k <= 3 && std::isfinite(z0) && top - z0 - c_.shin_step > 0.0; ++k) {
         const double s = side * c_.shin_length * k / 3.0;
         const double rise = terrain_.height(f.x() + s * cy, f.y() + s * sy) - z0 - c_.shin_step;
@@ -864,10 +864,7 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       // shins are skipped).
       {
         const Vec3 lo_end = feet3[l] + (1.0 / c_.shin_samples) * shin, hi_end = feet3[l] + shin;
-        const double top = terrain_.max_height(std::min(lo_end.x(), hi_end.x()) - 1e-9,
-                                               std::min(lo_end.y(), hi_end.y()) - 1e-9,
-                                               std::max(lo_end.x(), hi_end.x()) + 1e-9,
-                                               std::max(lo_end.y(), hi_end.y()) + 1e-9);
+        const double top = top_between(lo_end.head<2>(), hi_end.head<2>());
         if (top <= ground_z[l] + p_.foot_radius &&
             top + c_.shin_clearance + 1e-9 < std::min(lo_end.z(), hi_end.z()))
           continue;

@@ -9,6 +9,8 @@
 //
 // The paper's solver (λ = 1850, unlimited iterations) took 10–15 min per course; this one uses a
 // small λ and a generation cap, warm-started, so one cycle takes milliseconds (bench/).
+#include <bit>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -98,8 +100,11 @@ class PreviewProblem final : public optim::Objective {
                  const terrain::TerrainModel& terrain);
 
   void set_start(const PreviewStart& start) {
+    // (The worker's copy gets the same start every generation: its heading stays. Compared bit
+    // for bit, so that −0 and +0 keep their own sines.)
+    if (std::bit_cast<std::uint64_t>(start.rpy.z()) != std::bit_cast<std::uint64_t>(start_.rpy.z()))
+      heading_ = preview::Heading(start.rpy.z());
     start_ = start;
-    heading_ = preview::Heading(start.rpy.z());
   }
   // Desired horizontal CoM velocity (world frame).
   void set_command(const Vec2& velocity) { command_ = velocity; }
