@@ -207,6 +207,7 @@ void BM_WholeCourse(benchmark::State& state, const char* name) {
   state.counters["retry_evals"] = static_cast<double>(work.cold);
   state.counters["forward_evals"] = static_cast<double>(work.forward + work.forward_cold);
   state.counters["retries"] = work.cold_runs + work.forward_cold_runs;
+  state.counters["repaired"] = work.repair_feasible;  // retries without the cold search
   state.counters["cycle_median_ms"] = median(cycle_ms);
   state.counters["cycle_max_ms"] = *std::max_element(cycle_ms.begin(), cycle_ms.end());
 }

@@ -215,6 +215,20 @@ solver:
   # 184-213 k to 150-174 k; at distance_gain 1 gap25 seed 1 took 613 k against 316 k without
   # it (the polished solutions lead into more retries). Off until distance_gain is raised.
   retry_polish: false
+  # Repair before a retry (ours, CoupledPlanner::retry): the infeasible solution's touch-downs
+  # above half the terrain threshold move to the nearest cheap cell of their foothold region
+  # (with its 2 cm neighbours cheap, as the warm start's terrain seeds) and a warm run starts
+  # there; the cold search runs only if that ends infeasible. On the stones 59 of 64 retries
+  # (seeds 1-3) ended feasible that way, at 2880 evaluations against ~14 k. Measured plan-only,
+  # 5 courses × seeds 1-9 (1 thread): 14.34 M → 12.25 M evaluations; the stones 4.29 → 2.70 M,
+  # gap25 2.55 → 1.97 M, stairs 4.30 → 4.40 M (their retries are shin and HFE violations, which
+  # it leaves to the cold search), every goal reached. Closed loop: exact 25 of 25 (`quadstep
+  # bench --seeds 1,2,3,4,5`, highest touch-down 0.75); sensed (`--map sensed`), gap25 seeds
+  # 1-30 30 of 30 (28 without), the stones 24 of 30 (28) and 29 of 30 at seeds 31-60 (27): the
+  # failures end at the goal with a foot on the goal platform's edge band (the platform is 7 cm
+  # shorter than the stance), as without it. A target 4 cm inside the cheap cells (2 neighbours
+  # each way) repaired fewer retries: the stones 3.71 M.
+  retry_repair: true
   # Warm start with a learned covariance shape (ours, CoupledPlanner::optimize): the warm run
   # samples from the previous cycle's warm-run covariance (trace-normalized; the committed slots'
   # rows and columns reset to the identity, they now stand for new phases), the forward run from

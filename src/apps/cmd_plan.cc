@@ -244,6 +244,8 @@ void add_plan_command(CLI::App& app) {
                              {"forward_taken", w.forward_taken},
                              {"forward_retry_taken", w.forward_retry_taken},
                              {"forward_skipped", w.forward_skipped},
+                             {"repair", w.repair_runs},
+                             {"repair_feasible", w.repair_feasible},
                              {"slow_cycles", w.slow_cycles}};
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);

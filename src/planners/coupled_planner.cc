@@ -49,6 +49,14 @@ optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint6
   return o;
 }
 
+// The repair's warm run (CoupledPlanner::retry): the warm run's options on a stream of its own,
+// so that a repair that ends infeasible leaves the warm and cold runs' streams as they were.
+optim::CmaEsOptions repair_options(const CoupledParams& p, std::uint64_t k = 0) {
+  optim::CmaEsOptions o = solver_options(p, false, k);
+  o.seed += 3571;
+  return o;
+}
+
 SoftConstraint soft(const Config& cfg, const std::string& key) {
   return {cfg.get_positive(key + ".weight"), cfg.get<double>(key + ".offset")};
 }
@@ -249,6 +257,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.forward_margin = cfg.get<double>(s + "forward_margin");
   p.solver.forward_skip_lead = cfg.get<double>(s + "forward_skip_lead");
   p.solver.retry_polish = cfg.get<bool>(s + "retry_polish");
+  p.solver.retry_repair = cfg.get<bool>(s + "retry_repair");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");
@@ -946,6 +955,7 @@ CoupledPlanner::CoupledPlanner(const CoupledParams& params, const terrain::Terra
       problem_(params.preview, params.cost, terrain),
       warm_(preview::kNumVariables, solver_options(params, false)),
       cold_(preview::kNumVariables, solver_options(params, true)),
+      repair_(preview::kNumVariables, repair_options(params)),
       shape_(MatX::Identity(preview::kNumVariables, preview::kNumVariables)) {
   problem_.set_threads(params.solver.threads);
 }
@@ -953,6 +963,7 @@ CoupledPlanner::CoupledPlanner(const CoupledParams& params, const terrain::Terra
 void CoupledPlanner::reseed(std::uint64_t k) {
   warm_ = optim::CmaEs(preview::kNumVariables, solver_options(params_, false, k));
   cold_ = optim::CmaEs(preview::kNumVariables, solver_options(params_, true, k));
+  repair_ = optim::CmaEs(preview::kNumVariables, repair_options(params_, k));
 }
 
 CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& command,
@@ -1021,7 +1032,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     ++out.work.warm_infeasible;
     // Cold retry: large σ and IPOP restarts, from the same mean; keep the better.
     out.retried = true;
-    const VecX cx = retry(out.x, out.work.cold);
+    const VecX cx = retry(out.x, start, dir, out.work.cold, out.work);
     ++out.work.cold_runs;
     const CostBreakdown b = problem_.breakdown(cx);
     if ((b.feasible() && !out.cost.feasible()) || b.total < out.cost.total) {
@@ -1055,7 +1066,7 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
     CostBreakdown fb = problem_.breakdown(fx);
     const bool forward_retried = !fb.feasible();
     if (forward_retried) {
-      fx = retry(fx, out.work.forward_cold);
+      fx = retry(fx, start, dir, out.work.forward_cold, out.work);
       ++out.work.forward_cold_runs;
       fb = problem_.breakdown(fx);
     }
@@ -1074,11 +1085,38 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
   return out;
 }
 
-VecX CoupledPlanner::retry(const VecX& from, long& evaluations) {
+VecX CoupledPlanner::retry(const VecX& from, const PreviewStart& start, const Vec2& dir,
+                           long& evaluations, CycleWork& work) {
+  // Repair (ours): on the stones and the gap most infeasible solutions have one touch-down at
+  // cost 1.0 a few centimetres off a cheap cell (the distance term is too weak a pull to bring it
+  // back, CostParams::distance_gain). Those footholds move to the nearest cheap cell of their
+  // region (terrain_seed, as the warm start's variants), and a warm run refines from there: it
+  // ends feasible in 59 of 64 such retries on the stones (seeds 1-3; 13 of 21 on gap25), at
+  // 2880 evaluations against the cold search's ~14 k. A solution infeasible for another reason
+  // (a shin or an HFE on the stairs) has no such foothold and goes to the cold search directly.
+  if (params_.solver.retry_repair) {
+    const VecX repaired = terrain_seed(params_.preview, terrain_, start, from, dir,
+                                       0.5 * params_.cost.terrain_threshold, false);
+    if (repaired != from) {
+      ++work.repair_runs;
+      const CostBreakdown at = problem_.breakdown(repaired);
+      const optim::CmaEsResult& run = params_.solver.carry_covariance
+                                          ? repair_.minimize(problem_, repaired, shape_)
+                                          : repair_.minimize(problem_, repaired);
+      evaluations += run.evaluations;
+      const CostBreakdown best = problem_.breakdown(run.best_x);
+      // (CMA-ES never evaluates its mean: the repaired point itself may be the better.)
+      if (at.feasible() || best.feasible()) {
+        ++work.repair_feasible;
+        return at.total < best.total ? repaired : VecX(run.best_x);
+      }
+    }
+  }
   // A search over the whole box (σ_cold) finds a feasible region in 100-300 generations and
   // then refines it slowly (stones: its best cost ~15 → ~3 over the next 100 generations); a
-  // warm run (small σ, this cycle's warm-run shape) refines faster. The cold run stops at its
-  // first feasible sample (solver_options: f_target), the warm run polishes from there.
+  // warm run (small σ, this cycle's warm-run shape) refines faster. With retry_polish the cold
+  // run stops at its first feasible sample (solver_options: f_target), the warm run polishes
+  // from there.
   const optim::CmaEsResult& cold = cold_.minimize(problem_, from);
   evaluations += cold.evaluations;
   if (!params_.solver.retry_polish || cold.reason != optim::CmaEsStop::kTargetReached)

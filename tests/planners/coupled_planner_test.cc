@@ -522,8 +522,8 @@ TEST(CoupledPlanner, CarriedCovarianceResetsTheCommittedSlots) {
 }
 
 // On gap25 the carried shape cuts the cold retries (warm and forward) by far more than a quarter
-// (measured here: 158 k against 360 k evaluations; at λ_retry 64 and the 400 cap 256 k against
-// 637 k), and both reach the goal.
+// (measured here: 74 k against 164 k evaluations with retry_repair, 158 k against 360 k without;
+// at λ_retry 64 and the 400 cap 256 k against 637 k), and both reach the goal.
 TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
   const auto t = terrain::TerrainSpec::load("gap25");
   long retries[2] = {0, 0};
@@ -619,6 +619,38 @@ TEST(CoupledPlanner, PolishedRetryStopsAtItsFirstFeasibleSample) {
   const double per_run = static_cast<double>(w.cold + w.forward_cold) / runs;
   std::printf("gap25 retry_polish: %d retries, %.0f evaluations each\n", runs, per_run);
   EXPECT_LT(per_run, static_cast<double>(p.solver.lambda_retry) * p.solver.max_generations_retry);
+}
+
+// retry_repair (on by default): before the cold search, a retry moves the infeasible solution's
+// costly footholds onto cheap cells and runs a warm run from there. On the stepping stones most
+// retries end feasible that way (the cold search is skipped), the retries take far fewer
+// evaluations, and the course is planned to the goal with every touch-down below the boundary,
+// as without the repair.
+TEST(CoupledPlanner, RepairedRetrySkipsTheColdSearchOnTheStones) {
+  const auto t = terrain::TerrainSpec::load("stepping_stones");
+  std::array<CycleWork, 2> work;
+  for (const bool repair : {true, false}) {
+    CoupledParams p = params();
+    p.solver.retry_repair = repair;
+    RecedingPlanner rp(p, t, standing(t), t.goal());
+    rp.plan_all();
+    EXPECT_TRUE(rp.reached_goal()) << "repair " << repair;
+    double max_td = 0.0;
+    for (const Touchdown& td : rp.touchdowns()) max_td = std::max(max_td, td.cost);
+    EXPECT_LT(max_td, 0.8) << "repair " << repair;
+    const CycleWork& w = work[repair ? 0 : 1] = rp.work();
+    std::printf("stones retry_repair %d: %d retries, %d repaired (%d feasible), %ld retry "
+                "evaluations of %ld\n",
+                repair, w.cold_runs + w.forward_cold_runs, w.repair_runs, w.repair_feasible,
+                w.cold + w.forward_cold, w.warm + w.cold + w.forward + w.forward_cold);
+  }
+  const CycleWork& on = work[0];
+  EXPECT_EQ(work[1].repair_runs, 0);
+  EXPECT_LE(on.repair_feasible, on.repair_runs);
+  EXPECT_LE(on.repair_runs, on.cold_runs + on.forward_cold_runs);
+  // Most repairs end feasible.
+  EXPECT_GT(2 * on.repair_feasible, on.repair_runs);
+  EXPECT_LT(on.cold + on.forward_cold, 0.75 * (work[1].cold + work[1].forward_cold));
 }
 
 // Plan-only on the exact terrain of the four obstacle courses: the goal is reached and every

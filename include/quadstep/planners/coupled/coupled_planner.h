@@ -218,6 +218,10 @@ struct SolverParams {
   // A cold retry stops at its first feasible sample and a warm run polishes from there (ours;
   // CoupledPlanner::retry). Off: the retry runs to its stagnation stop or generation cap.
   bool retry_polish = false;
+  // Before a cold retry, every touch-down of the infeasible solution above half the terrain
+  // threshold moves to the nearest cheap cell of its foothold region and a warm run starts there;
+  // the cold search runs only if that ends infeasible (ours; CoupledPlanner::retry).
+  bool retry_repair = true;
   // Branch and bound over each generation (ours; PreviewProblem::bound_batch/complete_batch): the
   // worse half of the candidates ends at its cost bound; CMA-ES reads only the μ best.
   bool bound_evaluations = true;
@@ -257,12 +261,17 @@ struct CycleWork {
   // Cycles whose solution is the forward run's (after its retry), and whose warm run ended
   // infeasible.
   int forward_taken = 0, forward_retry_taken = 0, warm_infeasible = 0;
+  // Retries (warm and forward) that began with a repair (SolverParams::retry_repair), and those
+  // the repair ended feasible, without the cold search. Their evaluations count as the retry's.
+  int repair_runs = 0, repair_feasible = 0;
   long completed = 0;  // of all the cycle's evaluations, those past their bound (in full)
   void add(const CycleWork& o) {
     completed += o.completed;
     forward_taken += o.forward_taken;
     forward_retry_taken += o.forward_retry_taken;
     warm_infeasible += o.warm_infeasible;
+    repair_runs += o.repair_runs;
+    repair_feasible += o.repair_feasible;
     warm += o.warm;
     cold += o.cold;
     forward += o.forward;
@@ -300,9 +309,12 @@ class CoupledPlanner {
   const MatX& warm_shape() const { return shape_; }
 
  private:
-  // The cold retry from `from`: its best point; with retry_polish, the warm run's polish of its
-  // first feasible sample. Adds its evaluations to `evaluations`.
-  VecX retry(const VecX& from, long& evaluations);
+  // The retry of an infeasible solution `from` of the cycle from `start` (`dir`: along the
+  // course): with retry_repair, first a warm run from `from` with its costly footholds moved onto
+  // cheap cells; if that ends infeasible, the cold search: its best point, or with retry_polish
+  // the warm run's polish of its first feasible sample. Adds its evaluations to `evaluations`.
+  VecX retry(const VecX& from, const PreviewStart& start, const Vec2& dir, long& evaluations,
+             CycleWork& work);
   // A warm run (small σ) from x0 after this cycle's warm run: the forward run and the polish.
   const optim::CmaEsResult& warm_run_from(const VecX& x0);
 
@@ -310,6 +322,7 @@ class CoupledPlanner {
   const terrain::TerrainModel& terrain_;
   PreviewProblem problem_;
   optim::CmaEs warm_, cold_;
+  optim::CmaEs repair_;  // the repair's warm run (retry_repair), on a stream of its own
   // The last warm run's covariance, normalized to trace n, and the slot its horizon began at
   // (carry_covariance). Preallocated.
   MatX shape_;
