@@ -217,18 +217,26 @@ solver:
   retry_polish: false
   # Repair before a retry (ours, CoupledPlanner::retry): the infeasible solution's touch-downs
   # above half the terrain threshold move to the nearest cheap cell of their foothold region
-  # (with its 2 cm neighbours cheap, as the warm start's terrain seeds) and a warm run starts
-  # there; the cold search runs only if that ends infeasible. On the stones 59 of 64 retries
-  # (seeds 1-3) ended feasible that way, at 2880 evaluations against ~14 k. Measured plan-only,
-  # 5 courses × seeds 1-9 (1 thread): 14.34 M → 12.25 M evaluations; the stones 4.29 → 2.70 M,
-  # gap25 2.55 → 1.97 M, stairs 4.30 → 4.40 M (their retries are shin and HFE violations, which
-  # it leaves to the cold search), every goal reached. Closed loop: exact 25 of 25 (`quadstep
-  # bench --seeds 1,2,3,4,5`, highest touch-down 0.75); sensed (`--map sensed`), gap25 seeds
-  # 1-30 30 of 30 (28 without), the stones 24 of 30 (28) and 29 of 30 at seeds 31-60 (27): the
-  # failures end at the goal with a foot on the goal platform's edge band (the platform is 7 cm
-  # shorter than the stance), as without it. A target 4 cm inside the cheap cells (2 neighbours
-  # each way) repaired fewer retries: the stones 3.71 M.
+  # (with its 2 cm neighbours cheap, as the warm start's terrain seeds) and a warm run, on a
+  # random stream of its own, starts there; the cold search runs only if that ends infeasible.
+  # Plan-only, 5 courses × seeds 1-9 (`quadstep plan --planner coupled --terrain NAME --set
+  # coupled.solver.seed=N`): 14.34 M → 12.45 M evaluations, every goal reached; the stones
+  # 4.29 → 2.96 M (retries 2.45 → 0.97 M; 144 of 168 repairs feasible), gap25 2.55 → 2.06 M
+  # (51 of 71), stairs 4.30 → 4.26 M (their retries are shin and HFE violations: 6 of 20).
+  # Closed loop: exact 25 of 25 (`quadstep bench --seeds 1,2,3,4,5`, highest touch-down 0.78);
+  # sensed seeds 1-3 15 of 15; sensed seeds 1-60 gap25 59 of 60 (54 without), the stones 55 of
+  # 60 (55): four of its five failures reach the goal with a front foot in the goal platform's
+  # far edge band (x 2.45-2.46; its cheap part is 7 cm shorter than the stance), as the failures
+  # without it. Not kept: the repair
+  # sharing the warm run's random stream (12.25 M; a failed repair then reshuffles the rest of
+  # the course: the stairs 4.40 M; sensed stones 24 of 30 at seeds 1-30); a target 4 cm inside
+  # the cheap cells (13.14 M, fewer repairs feasible).
+  # repair_extent: the searched box around the region's centre, in foothold regions. 1.5 (a
+  # whole region can lie in the gap) took 11.70 M plan-only (gap25 1.66 M, 64 of 67 repairs
+  # feasible) but lost runs on the sensed stones: 52 of 60, the `make test` seed 1 among them
+  # (a touch-down at exact cost 0.87 on the goal platform's far edge); gap25 59 of 60.
   retry_repair: true
+  repair_extent: 1.0
   # Warm start with a learned covariance shape (ours, CoupledPlanner::optimize): the warm run
   # samples from the previous cycle's warm-run covariance (trace-normalized; the committed slots'
   # rows and columns reset to the identity, they now stand for new phases), the forward run from

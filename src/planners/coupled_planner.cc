@@ -103,10 +103,11 @@ constexpr double kCheapStep = 0.01, kCheapRange = 0.3;
 // across a gap rather than stop before it). The footshift does not change the CoM rollout, so
 // one rollout gives every phase's CoM. The near seed keeps a cheap nominal foothold; the forward
 // one snaps every foothold to the region's 2 cm grid. `obstacle`: a foothold region (of the
-// forward seed) holds an expensive cell.
+// forward seed) holds an expensive cell. `extent` scales the searched box around the region's
+// centre (the retry's repair searches a larger one, SolverParams::repair_extent).
 VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
                   const PreviewStart& start, const VecX& x_in, const Vec2& dir, double limit,
-                  bool forward, bool* obstacle = nullptr) {
+                  bool forward, bool* obstacle = nullptr, double extent = 1.0) {
   if (obstacle) *obstacle = false;
   VecX x = x_in;
   preview::Rollout ro;
@@ -126,8 +127,8 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
     const Vec2 cur = shift_to_world(nominal - base, -yaw);
     double best = std::numeric_limits<double>::infinity();
     Vec2 best_shift = cur;
-    const int nx = static_cast<int>(p.footshift.x() / kStep),
-              ny = static_cast<int>(p.footshift.y() / kStep);
+    const int nx = static_cast<int>(extent * p.footshift.x() / kStep),
+              ny = static_cast<int>(extent * p.footshift.y() / kStep);
     for (int a = -nx; a <= nx; ++a)
       for (int b = -ny; b <= ny; ++b) {
         const Vec2 sh(a * kStep, b * kStep);
@@ -258,6 +259,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.solver.forward_skip_lead = cfg.get<double>(s + "forward_skip_lead");
   p.solver.retry_polish = cfg.get<bool>(s + "retry_polish");
   p.solver.retry_repair = cfg.get<bool>(s + "retry_repair");
+  p.solver.repair_extent = cfg.get_positive(s + "repair_extent");
   const std::string h = "coupled.horizon.";
   p.speed = cfg.get_positive(h + "speed");
   p.approach_time = cfg.get_positive(h + "approach_time");
@@ -1087,16 +1089,18 @@ CycleResult CoupledPlanner::optimize(const PreviewStart& start, const Vec2& comm
 
 VecX CoupledPlanner::retry(const VecX& from, const PreviewStart& start, const Vec2& dir,
                            long& evaluations, CycleWork& work) {
-  // Repair (ours): on the stones and the gap most infeasible solutions have one touch-down at
-  // cost 1.0 a few centimetres off a cheap cell (the distance term is too weak a pull to bring it
-  // back, CostParams::distance_gain). Those footholds move to the nearest cheap cell of their
-  // region (terrain_seed, as the warm start's variants), and a warm run refines from there: it
-  // ends feasible in 59 of 64 such retries on the stones (seeds 1-3; 13 of 21 on gap25), at
-  // 2880 evaluations against the cold search's ~14 k. A solution infeasible for another reason
-  // (a shin or an HFE on the stairs) has no such foothold and goes to the cold search directly.
+  // Repair (ours): on the stones and the gap most infeasible solutions have a touch-down at cost
+  // 1.0 a few centimetres off a cheap cell (the distance term is too weak a pull to bring it back,
+  // CostParams::distance_gain). Those footholds move to the nearest cheap cell of their region
+  // (terrain_seed, as the warm start's variants), and a warm run refines from there. Plan only,
+  // seeds 1-9: it ends feasible in 144 of 168 such retries on the stones and 51 of 71 on gap25,
+  // at 2880 evaluations against the cold search's ~14 k. A solution infeasible for another
+  // reason (a shin or an HFE on the stairs) has no such foothold and goes to the cold search.
   if (params_.solver.retry_repair) {
-    const VecX repaired = terrain_seed(params_.preview, terrain_, start, from, dir,
-                                       0.5 * params_.cost.terrain_threshold, false);
+    const VecX repaired =
+        terrain_seed(params_.preview, terrain_, start, from, dir,
+                     0.5 * params_.cost.terrain_threshold, false, nullptr,
+                     params_.solver.repair_extent);
     if (repaired != from) {
       ++work.repair_runs;
       const CostBreakdown at = problem_.breakdown(repaired);

@@ -222,6 +222,7 @@ struct SolverParams {
   // threshold moves to the nearest cheap cell of its foothold region and a warm run starts there;
   // the cold search runs only if that ends infeasible (ours; CoupledPlanner::retry).
   bool retry_repair = true;
+  double repair_extent = 1.0;  // the repair's search box around the region's centre, in regions
   // Branch and bound over each generation (ours; PreviewProblem::bound_batch/complete_batch): the
   // worse half of the candidates ends at its cost bound; CMA-ES reads only the μ best.
   bool bound_evaluations = true;
