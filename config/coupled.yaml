@@ -216,21 +216,23 @@ solver:
   # it (the polished solutions lead into more retries). Off until distance_gain is raised.
   retry_polish: false
   # Repair before a retry (ours, CoupledPlanner::retry): the infeasible solution's touch-downs
-  # above half the terrain threshold move to the nearest cheap cell of their foothold region
-  # (with its 2 cm neighbours cheap, as the warm start's terrain seeds) and a warm run, on a
-  # random stream of its own, starts there; the cold search runs only if that ends infeasible.
-  # Plan-only, 5 courses × seeds 1-9 (`quadstep plan --planner coupled --terrain NAME --set
-  # coupled.solver.seed=N`): 14.34 M → 12.45 M evaluations, every goal reached; the stones
-  # 4.29 → 2.96 M (retries 2.45 → 0.97 M; 144 of 168 repairs feasible), gap25 2.55 → 2.06 M
-  # (51 of 71), stairs 4.30 → 4.26 M (their retries are shin and HFE violations: 6 of 20).
-  # Closed loop: exact 25 of 25 (`quadstep bench --seeds 1,2,3,4,5`, highest touch-down 0.78);
-  # sensed seeds 1-3 15 of 15; sensed seeds 1-60 gap25 59 of 60 (54 without), the stones 55 of
-  # 60 (55): four of its five failures reach the goal with a front foot in the goal platform's
-  # far edge band (x 2.45-2.46; its cheap part is 7 cm shorter than the stance), as the failures
-  # without it. Not kept: the repair
-  # sharing the warm run's random stream (12.25 M; a failed repair then reshuffles the rest of
-  # the course: the stairs 4.40 M; sensed stones 24 of 30 at seeds 1-30); a target 4 cm inside
-  # the cheap cells (13.14 M, fewer repairs feasible).
+  # above half the terrain threshold, or failing the touch-down shin check (shin_constraint.step),
+  # move to the nearest cell of their foothold region that is cheap, with its 2 cm neighbours (as
+  # the warm start's terrain seeds), and clear of that check; a warm run, on a random stream of its
+  # own, starts there, and the cold search runs only if that ends infeasible. Plan-only, 5 courses
+  # × seeds 1-9 (`quadstep plan --planner coupled --terrain NAME --set coupled.solver.seed=N`):
+  # 14.34 M → 11.91 M evaluations, every goal reached; the stones 4.29 → 2.96 M (retries 2.45 →
+  # 0.97 M; 144 of 168 repairs feasible), gap25 2.55 → 2.06 M (51 of 71), stairs 4.30 → 3.78 M
+  # (retries 0.93 → 0.35 M; 33 of 43). Closed loop: exact 25 of 25 (`quadstep bench --seeds
+  # 1,2,3,4,5`, highest touch-down 0.78); sensed seeds 1-3 15 of 15; sensed seeds 1-60 gap25 59
+  # of 60 (54 without), the stones 55 of 60 (55): four of the five failures reach the goal with a
+  # front foot in the goal platform's far edge band (x 2.45-2.46; its cheap part is 7 cm shorter
+  # than the stance), as the failures without it; sensed seeds 1-30 the pallet 30 of 30, the
+  # stairs 28 of 30 (30 without; a right foot 5-6 cm from the staircase's side edge). Not kept:
+  # the repair without the shin check (the stairs 4.26 M, sensed 27 of 30); the repair on the
+  # warm run's random stream (12.25 M; a failed repair then reshuffled the rest of the course:
+  # the stairs 4.40 M, sensed stones 24 of 30 at seeds 1-30); a target 4 cm inside the cheap cells
+  # (13.14 M, fewer repairs feasible).
   # repair_extent: the searched box around the region's centre, in foothold regions. 1.5 (a
   # whole region can lie in the gap) took 11.70 M plan-only (gap25 1.66 M, 64 of 67 repairs
   # feasible) but lost runs on the sensed stones: 52 of 60, the `make test` seed 1 among them

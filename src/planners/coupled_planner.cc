@@ -104,10 +104,12 @@ constexpr double kCheapStep = 0.01, kCheapRange = 0.3;
 // one rollout gives every phase's CoM. The near seed keeps a cheap nominal foothold; the forward
 // one snaps every foothold to the region's 2 cm grid. `obstacle`: a foothold region (of the
 // forward seed) holds an expensive cell. `extent` scales the searched box around the region's
-// centre (the retry's repair searches a larger one, SolverParams::repair_extent).
+// centre (SolverParams::repair_extent). With `shin` (the retry's repair) a foothold must also pass
+// the touch-down shin check (CostParams::shin_step), and one that fails it moves too.
 VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
                   const PreviewStart& start, const VecX& x_in, const Vec2& dir, double limit,
-                  bool forward, bool* obstacle = nullptr, double extent = 1.0) {
+                  bool forward, bool* obstacle = nullptr, double extent = 1.0,
+                  const CostParams* shin = nullptr) {
   if (obstacle) *obstacle = false;
   VecX x = x_in;
   preview::Rollout ro;
@@ -119,7 +121,21 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
     const preview::PhaseRollout& ph = ro[i];
     if (ph.swing < 0 || ph.duration <= 1e-9) continue;
     const Vec2 nominal = ph.feet_end[ph.swing];
-    if (!forward && terrain.cost(nominal.x(), nominal.y()) <= limit) continue;
+    // The touch-down shin check of cost_rest: within shin_length on the shin's side (ahead of a
+    // hind foot, behind a front one) the terrain rises at most shin_step above the foothold.
+    auto shin_clear = [&](const Vec2& w) {
+      if (!shin) return true;
+      const double z0 = terrain.height(w.x(), w.y());
+      const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
+      for (int k = 1; k <= 3; ++k) {
+        const double d = side * shin->shin_length * k / 3.0;
+        if (terrain.height(w.x() + d * cy, w.y() + d * sy) - z0 - shin->shin_step > 0.0)
+          return false;
+      }
+      return true;
+    };
+    if (!forward && terrain.cost(nominal.x(), nominal.y()) <= limit && shin_clear(nominal))
+      continue;
     const Vec2 com = ph.end.com_pos.head<2>();
     const Vec2 base = com + shift_to_world(p.stance[ph.swing], yaw);
     const int k = Layout::footshift(ph.slot);
@@ -140,7 +156,7 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
         if (!ok && obstacle) *obstacle = true;
         for (const Vec2& o : {Vec2(kStep, 0), Vec2(-kStep, 0), Vec2(0, kStep), Vec2(0, -kStep)})
           ok = ok && terrain.cost(w.x() + o.x(), w.y() + o.y()) <= limit;
-        if (!ok) continue;
+        if (!ok || !shin_clear(w)) continue;
         const double d = (sh - cur).squaredNorm();
         if (d < best) {
           best = d;
@@ -1091,16 +1107,17 @@ VecX CoupledPlanner::retry(const VecX& from, const PreviewStart& start, const Ve
                            long& evaluations, CycleWork& work) {
   // Repair (ours): on the stones and the gap most infeasible solutions have a touch-down at cost
   // 1.0 a few centimetres off a cheap cell (the distance term is too weak a pull to bring it back,
-  // CostParams::distance_gain). Those footholds move to the nearest cheap cell of their region
-  // (terrain_seed, as the warm start's variants), and a warm run refines from there. Plan only,
-  // seeds 1-9: it ends feasible in 144 of 168 such retries on the stones and 51 of 71 on gap25,
-  // at 2880 evaluations against the cold search's ~14 k. A solution infeasible for another
-  // reason (a shin or an HFE on the stairs) has no such foothold and goes to the cold search.
+  // CostParams::distance_gain), on the stairs a hind foot just before a riser (the touch-down
+  // shin check). Those footholds move to the nearest cheap cell of their region clear of that
+  // check (terrain_seed, as the warm start's variants), and a warm run refines from there. Plan
+  // only, seeds 1-9: it ends feasible in 144 of 168 such retries on the stones, 51 of 71 on gap25
+  // and 33 of 43 on the stairs, at 2880 evaluations against the cold search's ~14 k. A solution
+  // infeasible for another reason (a shin at a phase end, an HFE) goes to the cold search.
   if (params_.solver.retry_repair) {
     const VecX repaired =
         terrain_seed(params_.preview, terrain_, start, from, dir,
                      0.5 * params_.cost.terrain_threshold, false, nullptr,
-                     params_.solver.repair_extent);
+                     params_.solver.repair_extent, &params_.cost);
     if (repaired != from) {
       ++work.repair_runs;
       const CostBreakdown at = problem_.breakdown(repaired);

@@ -622,35 +622,44 @@ TEST(CoupledPlanner, PolishedRetryStopsAtItsFirstFeasibleSample) {
 }
 
 // retry_repair (on by default): before the cold search, a retry moves the infeasible solution's
-// costly footholds onto cheap cells and runs a warm run from there. On the stepping stones most
-// retries end feasible that way (the cold search is skipped), the retries take far fewer
-// evaluations, and the course is planned to the goal with every touch-down below the boundary,
-// as without the repair.
-TEST(CoupledPlanner, RepairedRetrySkipsTheColdSearchOnTheStones) {
-  const auto t = terrain::TerrainSpec::load("stepping_stones");
+// footholds that cost too much, or that fail the touch-down shin check, onto cheap cells clear of
+// it, and runs a warm run from there. On the stepping stones (costly footholds) and the stairs (a
+// hind shin before a riser) most retries end feasible that way (the cold search is skipped), the
+// retries take far fewer evaluations, and the course is planned to the goal with every
+// touch-down below the boundary, as without the repair.
+void expect_repair_skips_the_cold_search(const std::string& name) {
+  const auto t = terrain::TerrainSpec::load(name);
   std::array<CycleWork, 2> work;
   for (const bool repair : {true, false}) {
     CoupledParams p = params();
     p.solver.retry_repair = repair;
     RecedingPlanner rp(p, t, standing(t), t.goal());
     rp.plan_all();
-    EXPECT_TRUE(rp.reached_goal()) << "repair " << repair;
+    EXPECT_TRUE(rp.reached_goal()) << name << " repair " << repair;
     double max_td = 0.0;
     for (const Touchdown& td : rp.touchdowns()) max_td = std::max(max_td, td.cost);
-    EXPECT_LT(max_td, 0.8) << "repair " << repair;
+    EXPECT_LT(max_td, 0.8) << name << " repair " << repair;
     const CycleWork& w = work[repair ? 0 : 1] = rp.work();
-    std::printf("stones retry_repair %d: %d retries, %d repaired (%d feasible), %ld retry "
+    std::printf("%s retry_repair %d: %d retries, %d repaired (%d feasible), %ld retry "
                 "evaluations of %ld\n",
-                repair, w.cold_runs + w.forward_cold_runs, w.repair_runs, w.repair_feasible,
-                w.cold + w.forward_cold, w.warm + w.cold + w.forward + w.forward_cold);
+                name.c_str(), repair, w.cold_runs + w.forward_cold_runs, w.repair_runs,
+                w.repair_feasible, w.cold + w.forward_cold,
+                w.warm + w.cold + w.forward + w.forward_cold);
   }
   const CycleWork& on = work[0];
   EXPECT_EQ(work[1].repair_runs, 0);
   EXPECT_LE(on.repair_feasible, on.repair_runs);
   EXPECT_LE(on.repair_runs, on.cold_runs + on.forward_cold_runs);
   // Most repairs end feasible.
-  EXPECT_GT(2 * on.repair_feasible, on.repair_runs);
-  EXPECT_LT(on.cold + on.forward_cold, 0.75 * (work[1].cold + work[1].forward_cold));
+  EXPECT_GT(2 * on.repair_feasible, on.repair_runs) << name;
+  EXPECT_LT(on.cold + on.forward_cold, 0.75 * (work[1].cold + work[1].forward_cold)) << name;
+}
+
+TEST(CoupledPlanner, RepairedRetrySkipsTheColdSearchOnTheStones) {
+  expect_repair_skips_the_cold_search("stepping_stones");
+}
+TEST(CoupledPlanner, RepairedRetrySkipsTheColdSearchOnTheStairs) {
+  expect_repair_skips_the_cold_search("stairs");
 }
 
 // Plan-only on the exact terrain of the four obstacle courses: the goal is reached and every
