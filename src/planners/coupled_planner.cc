@@ -97,6 +97,17 @@ constexpr std::array<double, 2> kSwingChecks = {0.5, 0.7};
 // weight: CostParams::distance_gain).
 constexpr double kCheapStep = 0.01, kCheapRange = 0.3;
 
+// The touch-down shin check (ours, CostParams::shin_step): of the three points at k/3 of
+// shin_length on the shin's side of foothold f (ahead of a hind foot, behind a front one, along
+// the heading (cy, sy)), the k-th one's rise above the foothold's ground z0 beyond shin_step
+// (> 0: the shin would touch it). Used by the cost (cost_rest) and the retry's repair.
+double touchdown_shin_rise(const terrain::TerrainModel& terrain, const CostParams& c, int swing,
+                           const Vec2& f, double z0, double cy, double sy, int k) {
+  const double side = swing >= idx(Foot::LH) ? 1.0 : -1.0;
+  const double s = side * c.shin_length * k / 3.0;
+  return terrain.height(f.x() + s * cy, f.y() + s * sy) - z0 - c.shin_step;
+}
+
 // Terrain-aware start points (ours): the heuristic crawl with each swing foothold moved to a
 // cheap cell (cost ≤ `limit`) of its foothold region: the one nearest the nominal foothold
 // (`forward` = false), or the nearest at or ahead of it along `dir` (`forward` = true, to step
@@ -121,17 +132,12 @@ VecX terrain_seed(const PreviewParams& p, const terrain::TerrainModel& terrain,
     const preview::PhaseRollout& ph = ro[i];
     if (ph.swing < 0 || ph.duration <= 1e-9) continue;
     const Vec2 nominal = ph.feet_end[ph.swing];
-    // The touch-down shin check of cost_rest: within shin_length on the shin's side (ahead of a
-    // hind foot, behind a front one) the terrain rises at most shin_step above the foothold.
+    // The cost's touch-down shin check (touchdown_shin_rise) at w.
     auto shin_clear = [&](const Vec2& w) {
       if (!shin) return true;
       const double z0 = terrain.height(w.x(), w.y());
-      const double side = ph.swing >= idx(Foot::LH) ? 1.0 : -1.0;
-      for (int k = 1; k <= 3; ++k) {
-        const double d = side * shin->shin_length * k / 3.0;
-        if (terrain.height(w.x() + d * cy, w.y() + d * sy) - z0 - shin->shin_step > 0.0)
-          return false;
-      }
+      for (int k = 1; k <= 3; ++k)
+        if (touchdown_shin_rise(terrain, *shin, ph.swing, w, z0, cy, sy, k) > 0.0) return false;
       return true;
     };
     if (!forward && terrain.cost(nominal.x(), nominal.y()) <= limit && shin_clear(nominal))
@@ -824,8 +830,7 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       const double s1 = side * c_.shin_length / 3.0, s3 = side * c_.shin_length;
       const double top = std::isfinite(z0) ? top_between(f + s1 * heading, f + s3 * heading) : 0.0;
       for (int k = 1; k <= 3 && std::isfinite(z0) && top - z0 - c_.shin_step > 0.0; ++k) {
-        const double s = side * c_.shin_length * k / 3.0;
-        const double rise = terrain_.height(f.x() + s * cy, f.y() + s * sy) - z0 - c_.shin_step;
+        const double rise = touchdown_shin_rise(terrain_, c_, ph.swing, f, z0, cy, sy, k);
         if (rise > 0.0) terrain_v2 += rise * rise;
       }
     }

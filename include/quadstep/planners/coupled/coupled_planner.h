@@ -219,8 +219,9 @@ struct SolverParams {
   // CoupledPlanner::retry). Off: the retry runs to its stagnation stop or generation cap.
   bool retry_polish = false;
   // Before a cold retry, every touch-down of the infeasible solution above half the terrain
-  // threshold moves to the nearest cheap cell of its foothold region and a warm run starts there;
-  // the cold search runs only if that ends infeasible (ours; CoupledPlanner::retry).
+  // threshold, or failing the touch-down shin check, moves to the nearest cheap cell of its
+  // foothold region clear of that check and a warm run starts there; the cold search runs only
+  // if that ends infeasible (ours; CoupledPlanner::retry).
   bool retry_repair = true;
   double repair_extent = 1.0;  // the repair's search box around the region's centre, in regions
   // Branch and bound over each generation (ours; PreviewProblem::bound_batch/complete_batch): the
