@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "quadstep/core/config.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
@@ -187,16 +189,31 @@ BENCHMARK(BM_OneCycle)->Unit(benchmark::kMillisecond)->Iterations(60);
 void BM_OneCycleBesideABusyThread(benchmark::State& state) { one_cycle(state, true); }
 BENCHMARK(BM_OneCycleBesideABusyThread)->Unit(benchmark::kMillisecond)->Iterations(60);
 
-// A whole course, plan only, on exact terrain: every cycle to the goal and the stop. Where the
-// CMA-ES work goes: evaluations of the warm runs, the cold retries and the forward runs (with
-// their retries), per course.
-void BM_WholeCourse(benchmark::State& state, const char* name) {
+// The goal of a course of the closed-loop suite (config/bench.yaml bench.courses: its `goal` x,
+// else the terrain's), on the terrain's goal line.
+Vec2 bench_goal(const terrain::TerrainSpec& t, const std::string& name) {
+  const Config cfg = Config::load_default();
+  const YAML::Node list = cfg.node("bench.courses");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (list[i]["terrain"].as<std::string>() == name && list[i]["goal"])
+      return Vec2(list[i]["goal"].as<double>(), t.goal().y());
+  }
+  return t.goal();
+}
+
+// A whole course, plan only, on exact terrain: every cycle from the standing start to the goal
+// and the stop. The courses are those of the closed-loop suite, config/bench.yaml (the issue's
+// must-show courses: the stairs up, to the top at x 2.24), and the stairs terrain to its own goal
+// (x 4.3: up and down again, ~100 cycles). Where the CMA-ES work goes: evaluations of the warm
+// runs, the cold retries and the forward runs (with their retries), per course.
+void BM_WholeCourse(benchmark::State& state, const char* name, bool terrain_goal) {
   const auto t = terrain::TerrainSpec::load(name);
+  const Vec2 goal = terrain_goal ? t.goal() : bench_goal(t, name);
   std::vector<double> cycle_ms;
   bool reached = false;
   CycleWork work;
   for (auto _ : state) {
-    RecedingPlanner rp(params(), t, standing(t), t.goal());
+    RecedingPlanner rp(params(), t, standing(t), goal);
     rp.plan_all();
     reached = rp.reached_goal();
     for (double s : rp.cycle_seconds()) cycle_ms.push_back(1e3 * s);
@@ -210,14 +227,26 @@ void BM_WholeCourse(benchmark::State& state, const char* name) {
   state.counters["repaired"] = work.repair_feasible;  // retries without the cold search
   state.counters["cycle_median_ms"] = median(cycle_ms);
   state.counters["cycle_max_ms"] = *std::max_element(cycle_ms.begin(), cycle_ms.end());
+  state.counters["goal_x"] = goal.x();
 }
-BENCHMARK_CAPTURE(BM_WholeCourse, flat, "flat")->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_WholeCourse, gap25, "gap25")->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_WholeCourse, stepping_stones, "stepping_stones")
+BENCHMARK_CAPTURE(BM_WholeCourse, flat, "flat", false)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
-BENCHMARK_CAPTURE(BM_WholeCourse, pallet, "pallet")->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_WholeCourse, stairs, "stairs")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, gap25, "gap25", false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, stepping_stones, "stepping_stones", false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, pallet, "pallet", false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, stairs_up, "stairs", false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_WholeCourse, stairs_up_and_down, "stairs", true)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 

@@ -157,6 +157,10 @@ solver:
   # carry_covariance, 64 / 64 (the former setting) took 0.84-4.6 s a course plan-only.
   lambda: 24
   lambda_retry: 48
+  # Parents μ = ⌊λ·parent_fraction⌋ of every run (optim::CmaEsOptions::parent_fraction; Hansen's
+  # default 0.5). Ours: branch and bound (bound_evaluations below) completes only the μ best
+  # candidates of a generation, so a quarter of λ evaluates ~40 % fewer in full: measured below.
+  parent_fraction: 0.34
   sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible
   # ours (warm and forward runs: 120 × λ 24 = 2880 evaluations; 80 made the stones slower,

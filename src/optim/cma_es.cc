@@ -102,6 +102,9 @@ const char* to_string(CmaEsStop reason) {
 CmaEs::CmaEs(int dimension, const CmaEsOptions& options) : n_(dimension), opt_(options) {
   if (n_ < 1) throw std::invalid_argument("CmaEs: dimension must be >= 1");
   if (!(opt_.sigma0 > 0.0)) throw std::invalid_argument("CmaEs: sigma0 must be > 0");
+  if (!(opt_.parent_fraction > 0.0 && opt_.parent_fraction <= 1.0)) {
+    throw std::invalid_argument("CmaEs: parent_fraction must be in (0, 1]");
+  }
   if (opt_.max_restarts < 0) throw std::invalid_argument("CmaEs: max_restarts must be >= 0");
   if (!(opt_.restart_lambda_factor >= 1.0)) {
     throw std::invalid_argument("CmaEs: restart_lambda_factor must be >= 1");
@@ -194,9 +197,11 @@ void CmaEs::reserve(int lambda_capacity) {
 }
 
 void CmaEs::configure(int lambda) {
-  // Default strategy parameters (Hansen's tutorial, Table 1), positive weights only.
+  // Default strategy parameters (Hansen's tutorial, Table 1), positive weights only: the
+  // tutorial's w'_i = ln((λ+1)/2) − ln i over the μ best (μ = λ/2 unless parent_fraction says
+  // otherwise), normalized.
   lambda_ = lambda;
-  mu_ = lambda_ / 2;
+  mu_ = std::max(1, static_cast<int>(std::floor(lambda_ * opt_.parent_fraction)));
   double sum = 0.0;
   for (int i = 0; i < mu_; ++i) {
     weights_(i) = std::log((lambda_ + 1) / 2.0) - std::log(i + 1.0);
@@ -269,8 +274,11 @@ Eigen::Ref<const MatX> CmaEs::ask() {
   // x_k = m + σ·B·D·z_k, z_k ~ N(0, I) (tutorial, eq. 38–40); the objective sees proj(x_k).
   // The λ columns of B·D·Z as one matrix product (the blocking workspace is on the stack); s_
   // holds D·Z until it is overwritten with the samples below.
+  // (The generator's state in a local, so it stays in registers between the draws.)
+  Xoshiro256PlusPlus rng = rng_;
   for (int k = 0; k < lambda_; ++k)
-    for (int i = 0; i < n_; ++i) z_(i, k) = normal_(rng_);
+    for (int i = 0; i < n_; ++i) z_(i, k) = normal_(rng);
+  rng_ = rng;
   s_.leftCols(lambda_).noalias() = d_.asDiagonal() * z_.leftCols(lambda_);
   y_.leftCols(lambda_).noalias() = b_ * s_.leftCols(lambda_);
   for (int k = 0; k < lambda_; ++k) {

@@ -27,6 +27,7 @@ using preview::shift_to_world;
 optim::CmaEsOptions solver_options(const CoupledParams& p, bool cold, std::uint64_t k = 0) {
   optim::CmaEsOptions o;
   o.lambda = cold ? p.solver.lambda_retry : p.solver.lambda;
+  o.parent_fraction = p.solver.parent_fraction;
   o.sigma0 = cold ? p.solver.sigma_cold : p.solver.sigma_warm;
   o.seed = p.solver.seed + (cold ? 7919 : 0) + 104729 * k;
   p.preview.bounds(o.lower, o.upper);
@@ -261,6 +262,10 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   const std::string s = "coupled.solver.";
   p.solver.lambda = cfg.get<int>(s + "lambda");
   p.solver.lambda_retry = cfg.get<int>(s + "lambda_retry");
+  p.solver.parent_fraction = cfg.get_positive(s + "parent_fraction");
+  if (p.solver.parent_fraction > 1.0)
+    throw_input_error(cfg.file_of(s + "parent_fraction"), 0, s + "parent_fraction",
+                      "must be in (0, 1]");
   p.solver.sigma_warm = cfg.get_positive(s + "sigma_warm");
   p.solver.sigma_cold = cfg.get_positive(s + "sigma_cold");
   p.solver.max_generations = cfg.get<long>(s + "max_generations");

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "support/alloc_counter.h"
@@ -352,11 +353,15 @@ class BoundingObjective final : public Objective {
 // head left at a bound, the runs equal Hansen's with every value exact, bit for bit, on a bounded
 // Rosenbrock (its optimum outside the box) and an unbounded ellipsoid, restarts included; about
 // half the candidates were left at their bounds.
+// With a third of λ as parents (the coupled planner's parent_fraction) the head is μ = 3 of 10,
+// and about 70 % of the candidates are left at their bounds.
 TEST(CmaEs, BranchAndBoundEqualsTheExactRun) {
-  for (const bool box : {true, false}) {
+  for (const auto& [box, parents] : {std::pair{true, 0.5}, std::pair{false, 0.5},
+                                     std::pair{true, 0.34}, std::pair{false, 0.34}}) {
     const int n = 10;
     CmaEsOptions opt;
     opt.seed = 5;
+    opt.parent_fraction = parents;
     opt.sigma0 = box ? 2.0 : 0.5;
     opt.max_generations = 400;
     opt.max_restarts = 1;
@@ -379,8 +384,27 @@ TEST(CmaEs, BranchAndBoundEqualsTheExactRun) {
     EXPECT_EQ(a.mean(), b.mean()) << box;
     EXPECT_EQ(a.sigma(), b.sigma()) << box;
     EXPECT_EQ(bounding.generations, ra.generations) << box;
-    EXPECT_GT(bounding.bounded, ra.evaluations / 3) << box;
+    EXPECT_GT(bounding.bounded, ra.evaluations / (parents < 0.5 ? 2 : 3)) << box;
   }
+}
+
+// Fewer parents (CmaEsOptions::parent_fraction): μ = ⌊λ·fraction⌋, and the solver still converges
+// on the textbook functions within the budgets of the λ/2 tests above (Sphere10D, Ellipsoid10D).
+TEST(CmaEs, AThirdOfLambdaAsParentsStillConverges) {
+  CmaEsOptions opt;
+  opt.parent_fraction = 0.34;
+  opt.lambda = 24;
+  EXPECT_EQ(CmaEs(10, opt).mu(), 8);
+  opt.lambda = -1;  // Hansen's λ = 10 at n = 10: μ = 3
+  EXPECT_EQ(CmaEs(10, opt).mu(), 3);
+  const Stats sph = run_seeds(sphere, 10, 1.0, 0.5, 1e-10, 3000, kSeeds, opt);
+  report("sphere 10D, μ λ/3", sph, kSeeds);
+  EXPECT_EQ(sph.successes, kSeeds);
+  EXPECT_LT(sph.mean_evals(), 2000);
+  const Stats ell = run_seeds(ellipsoid, 10, 1.0, 0.5, 1e-10, 12000, kSeeds, opt);
+  report("ellipsoid 10D, μ λ/3", ell, kSeeds);
+  EXPECT_EQ(ell.successes, kSeeds);
+  EXPECT_LT(ell.mean_evals(), 8000);
 }
 
 // --- Termination and restarts. ---
@@ -511,6 +535,11 @@ TEST(CmaEs, RejectsBadOptions) {
   opt.upper = VecX::Zero(3);
   EXPECT_THROW(CmaEs(3, opt), std::invalid_argument);
   EXPECT_THROW(CmaEs(0, CmaEsOptions{}), std::invalid_argument);
+  for (const double parents : {0.0, -0.5, 1.5}) {
+    CmaEsOptions bad;
+    bad.parent_fraction = parents;
+    EXPECT_THROW(CmaEs(3, bad), std::invalid_argument) << parents;
+  }
 }
 
 // --- No allocation inside a generation. ---

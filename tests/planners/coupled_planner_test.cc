@@ -28,6 +28,11 @@ namespace {
 
 using preview::Layout;
 
+// The tests of a search device's effect on a whole course (the carried covariance, the retry's
+// repair) sum the work over these solver seeds: one seed's course is one sample of a chaotic
+// search, and the devices' effects are averages (plan-only over seeds 1-9 in config/coupled.yaml).
+constexpr std::array<std::uint64_t, 3> kEffectSeeds{1, 2, 3};
+
 robot::RobotModel& hyq() {
   static robot::RobotModel model(data_path("models/hyq/hyq.xml").string());
   return model;
@@ -522,21 +527,26 @@ TEST(CoupledPlanner, CarriedCovarianceResetsTheCommittedSlots) {
 }
 
 // On gap25 the carried shape cuts the cold retries (warm and forward) by far more than a quarter
-// (measured here: 74 k against 164 k evaluations with retry_repair, 158 k against 360 k without;
-// at λ_retry 64 and the 400 cap 256 k against 637 k), and both reach the goal.
+// over seeds 1-3 (measured here with parent_fraction 0.34: 170 k against 467 k evaluations; at
+// seed 1 alone 78 k against 86 k. With λ/2 parents at seed 1: 74 k against 164 k with
+// retry_repair, 158 k against 360 k without), and every run reaches the goal.
 TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
   const auto t = terrain::TerrainSpec::load("gap25");
   long retries[2] = {0, 0};
-  for (const bool carry : {true, false}) {
-    CoupledParams p = params();
-    p.solver.carry_covariance = carry;
-    RecedingPlanner rp(p, t, standing(t), t.goal());
-    rp.plan_all();
-    EXPECT_TRUE(rp.reached_goal()) << "carry " << carry;
-    retries[carry ? 0 : 1] = rp.work().cold + rp.work().forward_cold;
-    std::printf("gap25 carry_covariance %d: %ld retry evaluations of %ld\n", carry,
-                retries[carry ? 0 : 1],
-                rp.work().warm + rp.work().cold + rp.work().forward + rp.work().forward_cold);
+  for (const std::uint64_t seed : kEffectSeeds) {
+    for (const bool carry : {true, false}) {
+      CoupledParams p = params();
+      p.solver.carry_covariance = carry;
+      p.solver.seed = seed;
+      RecedingPlanner rp(p, t, standing(t), t.goal());
+      rp.plan_all();
+      EXPECT_TRUE(rp.reached_goal()) << "carry " << carry << " seed " << seed;
+      const long r = rp.work().cold + rp.work().forward_cold;
+      retries[carry ? 0 : 1] += r;
+      std::printf("gap25 seed %d carry_covariance %d: %ld retry evaluations of %ld\n",
+                  static_cast<int>(seed), carry, r,
+                  rp.work().warm + rp.work().cold + rp.work().forward + rp.work().forward_cold);
+    }
   }
   EXPECT_LT(retries[0], 0.75 * retries[1]);
 }
@@ -626,25 +636,37 @@ TEST(CoupledPlanner, PolishedRetryStopsAtItsFirstFeasibleSample) {
 // it, and runs a warm run from there. On the stepping stones (costly footholds) and the stairs (a
 // hind shin before a riser) most retries end feasible that way (the cold search is skipped), the
 // retries take far fewer evaluations, and the course is planned to the goal with every
-// touch-down below the boundary, as without the repair.
+// touch-down below the boundary, as without the repair. Measured here over seeds 1-3: on the
+// stones 340 k retry evaluations against 877 k (70 of 78 repairs feasible), on the stairs 210 k
+// against 283 k (13 of 18; at seed 1 alone 92 k against 86 k).
 void expect_repair_skips_the_cold_search(const std::string& name) {
   const auto t = terrain::TerrainSpec::load(name);
-  std::array<CycleWork, 2> work;
-  for (const bool repair : {true, false}) {
-    CoupledParams p = params();
-    p.solver.retry_repair = repair;
-    RecedingPlanner rp(p, t, standing(t), t.goal());
-    rp.plan_all();
-    EXPECT_TRUE(rp.reached_goal()) << name << " repair " << repair;
-    double max_td = 0.0;
-    for (const Touchdown& td : rp.touchdowns()) max_td = std::max(max_td, td.cost);
-    EXPECT_LT(max_td, 0.8) << name << " repair " << repair;
-    const CycleWork& w = work[repair ? 0 : 1] = rp.work();
-    std::printf("%s retry_repair %d: %d retries, %d repaired (%d feasible), %ld retry "
-                "evaluations of %ld\n",
-                name.c_str(), repair, w.cold_runs + w.forward_cold_runs, w.repair_runs,
-                w.repair_feasible, w.cold + w.forward_cold,
-                w.warm + w.cold + w.forward + w.forward_cold);
+  std::array<CycleWork, 2> work;  // summed over the seeds
+  for (const std::uint64_t seed : kEffectSeeds) {
+    for (const bool repair : {true, false}) {
+      CoupledParams p = params();
+      p.solver.retry_repair = repair;
+      p.solver.seed = seed;
+      RecedingPlanner rp(p, t, standing(t), t.goal());
+      rp.plan_all();
+      EXPECT_TRUE(rp.reached_goal()) << name << " repair " << repair << " seed " << seed;
+      double max_td = 0.0;
+      for (const Touchdown& td : rp.touchdowns()) max_td = std::max(max_td, td.cost);
+      EXPECT_LT(max_td, 0.8) << name << " repair " << repair << " seed " << seed;
+      const CycleWork& w = rp.work();
+      std::printf("%s seed %d retry_repair %d: %d retries, %d repaired (%d feasible), %ld retry "
+                  "evaluations of %ld\n",
+                  name.c_str(), static_cast<int>(seed), repair, w.cold_runs + w.forward_cold_runs,
+                  w.repair_runs, w.repair_feasible, w.cold + w.forward_cold,
+                  w.warm + w.cold + w.forward + w.forward_cold);
+      CycleWork& sum = work[repair ? 0 : 1];
+      sum.cold += w.cold;
+      sum.forward_cold += w.forward_cold;
+      sum.cold_runs += w.cold_runs;
+      sum.forward_cold_runs += w.forward_cold_runs;
+      sum.repair_runs += w.repair_runs;
+      sum.repair_feasible += w.repair_feasible;
+    }
   }
   const CycleWork& on = work[0];
   EXPECT_EQ(work[1].repair_runs, 0);

@@ -69,6 +69,10 @@ class Objective {
 struct CmaEsOptions {
   // Offspring per generation; <= 0 picks Hansen's default 4 + ⌊3 ln n⌋.
   int lambda = -1;
+  // Parents μ = max(1, ⌊λ·parent_fraction⌋), recombined with log-decreasing weights (Hansen's
+  // tutorial: λ/2, the default). Under branch_and_bound only the μ best are evaluated in full, so
+  // fewer parents also mean fewer full evaluations a generation. In (0, 1].
+  double parent_fraction = 0.5;
   // Initial step size in the scaled space.
   double sigma0 = 0.5;
   std::uint64_t seed = 1;
@@ -196,6 +200,7 @@ class CmaEs {
 
   int dimension() const { return n_; }
   int lambda() const { return lambda_; }
+  int mu() const { return mu_; }  // parents of the current run
   double sigma() const { return sigma_; }
   // Mean in the user space (the unrepaired mean may lie outside the box).
   VecX mean() const;

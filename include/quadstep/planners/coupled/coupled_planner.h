@@ -194,6 +194,7 @@ VecX heuristic_seed(const PreviewParams& p, const PreviewStart& start, const Vec
 struct SolverParams {
   int lambda = 24;
   int lambda_retry = 48;  // λ0 of the cold retries (IPOP doubles it at each restart)
+  double parent_fraction = 0.5;  // μ/λ of every run (optim::CmaEsOptions::parent_fraction)
   double sigma_warm = 1.0;  // scaled space [0, 10] per variable (linScalingStrategy)
   double sigma_cold = 3.0;
   long max_generations = 120;
