@@ -158,8 +158,21 @@ solver:
   lambda: 24
   lambda_retry: 48
   # Parents μ = ⌊λ·parent_fraction⌋ of every run (optim::CmaEsOptions::parent_fraction; Hansen's
-  # default 0.5). Ours: branch and bound (bound_evaluations below) completes only the μ best
-  # candidates of a generation, so a quarter of λ evaluates ~40 % fewer in full: measured below.
+  # default 0.5). Ours: 0.34, μ 8 of λ 24 and 16 of 48. Branch and bound (bound_evaluations below)
+  # completes only the μ best candidates of a generation, so fewer parents evaluate fewer in full.
+  # Plan-only, 5 courses × seeds 1-9, one thread (`quadstep plan --planner coupled --terrain NAME
+  # --set coupled.solver.seed=N --set coupled.solver.threads=1`): 0.5 → 0.34 took the completed
+  # candidates from 6.35 M to 4.45 M (all candidates 11.89 M → 11.91 M, every goal reached), the
+  # summed time from 28.6-28.9 s to 24.0 s; on two threads, interleaved, 29.2 → 26.2 s (stairs
+  # 9.04 → 8.54, stones 7.22 → 6.10, gap25 4.98 → 4.12). Closed loop: exact 25 of 25 (`quadstep
+  # bench --seeds 1,2,3,4,5`, highest touch-down 0.67), sensed seeds 1-3 15 of 15, sensed seeds
+  # 1-60 gap25 59 of 60 (59 at 0.5), the stones 52 of 60 (55), sensed seeds 1-30 the stairs 30 of
+  # 30 (28), the pallet 30 of 30 (30). Not kept: 0.25 (μ 6 of 24; 23.3 s on one thread, but the
+  # exact stairs fell at seed 5, sensed gap25 54 of 60, the stones 48 of 60, the stairs 29 of 30);
+  # 0.34 with min_eigen_gap 12 (fewer candidates, 11.71 M, but sensed gap25 58, the stones 52, the
+  # stairs 28, and seeds 1-3 14 of 15); 0.34 with λ 20, 28 (μ 6, 9), or max_generations 110
+  # (plan-only 11.40 M, 13.32 M, 11.95 M candidates; not run closed loop). 0.2 and 0.17 (μ 4 of 24)
+  # took more candidates (13.67 M, 13.90 M).
   parent_fraction: 0.34
   sigma_warm: 0.3           # ours: 10 % of each box around the previous solution
   sigma_cold: 3.0           # ours: the retry when the warm run ends infeasible

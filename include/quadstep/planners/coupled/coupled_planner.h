@@ -226,7 +226,7 @@ struct SolverParams {
   bool retry_repair = true;
   double repair_extent = 1.0;  // the repair's search box around the region's centre, in regions
   // Branch and bound over each generation (ours; PreviewProblem::bound_batch/complete_batch): the
-  // worse half of the candidates ends at its cost bound; CMA-ES reads only the μ best.
+  // candidates outside the μ best end at their cost bounds; CMA-ES reads only those μ.
   bool bound_evaluations = true;
   std::uint64_t seed = 1;
 };
