@@ -12,10 +12,9 @@
 #include <thread>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
 #include "quadstep/core/config.h"
 #include "quadstep/core/paths.h"
+#include "quadstep/eval/course_run.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 #include "quadstep/robot/robot_model.h"
 #include "quadstep/terrain/terrain_spec.h"
@@ -189,15 +188,11 @@ BENCHMARK(BM_OneCycle)->Unit(benchmark::kMillisecond)->Iterations(60);
 void BM_OneCycleBesideABusyThread(benchmark::State& state) { one_cycle(state, true); }
 BENCHMARK(BM_OneCycleBesideABusyThread)->Unit(benchmark::kMillisecond)->Iterations(60);
 
-// The goal of a course of the closed-loop suite (config/bench.yaml bench.courses: its `goal` x,
-// else the terrain's), on the terrain's goal line.
+// The goal of a course of the closed-loop suite (config/bench.yaml, eval::load_bench_courses: its
+// `goal` x, else the terrain's), on the terrain's goal line.
 Vec2 bench_goal(const terrain::TerrainSpec& t, const std::string& name) {
-  const Config cfg = Config::load_default();
-  const YAML::Node list = cfg.node("bench.courses");
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (list[i]["terrain"].as<std::string>() == name && list[i]["goal"])
-      return Vec2(list[i]["goal"].as<double>(), t.goal().y());
-  }
+  for (const eval::BenchCourse& c : eval::load_bench_courses(Config::load_default()))
+    if (c.terrain == name && c.goal) return Vec2(*c.goal, t.goal().y());
   return t.goal();
 }
 

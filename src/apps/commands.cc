@@ -266,37 +266,11 @@ void add_bench(CLI::App& app) {
   common.add_to(cmd);
   cmd->callback([] {
     Config cfg = common.load();
-    const std::string file = cfg.file_of("bench.courses");
     // The suite, checked before anything runs.
-    struct Course {
-      std::string terrain;
-      double duration;
-      std::optional<double> goal;
-    };
-    std::vector<Course> courses;
-    const YAML::Node list = cfg.node("bench.courses");
-    if (!list.IsSequence()) throw_input_error(file, list.Mark().line + 1, "bench.courses",
-                                              "is not a list");
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const YAML::Node c = list[i];
-      const std::string field = "bench.courses[" + std::to_string(i) + "]";
-      if (!c.IsMap() || !c["terrain"] || !c["duration"])
-        throw_input_error(file, c.Mark().line + 1, field, "needs terrain and duration");
-      Course k;
-      try {
-        k.terrain = c["terrain"].as<std::string>();
-        k.duration = c["duration"].as<double>();
-        if (c["goal"]) k.goal = c["goal"].as<double>();
-      } catch (const YAML::Exception&) {
-        throw_input_error(file, c.Mark().line + 1, field, "has a value of the wrong type");
-      }
-      if (!(k.duration > 0))
-        throw_input_error(file, c.Mark().line + 1, field + ".duration", "must be positive");
-      if (only.empty() || std::find(only.begin(), only.end(), k.terrain) != only.end()) {
-        terrain::TerrainSpec::load(k.terrain);  // a bad name fails here, before any run
+    std::vector<eval::BenchCourse> courses;
+    for (const eval::BenchCourse& k : eval::load_bench_courses(cfg))
+      if (only.empty() || std::find(only.begin(), only.end(), k.terrain) != only.end())
         courses.push_back(k);
-      }
-    }
     if (courses.empty()) throw_input_error("--course", 0, "", "matches no course of bench.courses");
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
     const double margin = cfg.get_positive("bench.goal_margin");
@@ -306,7 +280,7 @@ void add_bench(CLI::App& app) {
     nlohmann::json runs = nlohmann::json::array();
     int crossed_all = 0, k = 0;
     std::vector<std::string> table;
-    for (const Course& c : courses) {
+    for (const eval::BenchCourse& c : courses) {
       int crossed = 0;
       double worst = 0, plan_max = 0;
       std::vector<double> medians;

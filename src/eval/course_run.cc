@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include <yaml-cpp/yaml.h>
+
+#include "quadstep/core/error.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
+#include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::eval {
 
@@ -85,6 +89,33 @@ CourseRun run_course(ScenarioOptions options, const Config& config) {
   out.result.metrics.touchdowns = static_cast<long>(out.touchdowns.size());
   out.result.metrics.max_touchdown_cost = out.max_touchdown_cost();
   return out;
+}
+
+std::vector<BenchCourse> load_bench_courses(const Config& config) {
+  const std::string file = config.file_of("bench.courses");
+  const YAML::Node list = config.node("bench.courses");
+  if (!list.IsSequence())
+    throw_input_error(file, list.Mark().line + 1, "bench.courses", "is not a list");
+  std::vector<BenchCourse> courses;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node c = list[i];
+    const std::string field = "bench.courses[" + std::to_string(i) + "]";
+    if (!c.IsMap() || !c["terrain"] || !c["duration"])
+      throw_input_error(file, c.Mark().line + 1, field, "needs terrain and duration");
+    BenchCourse k;
+    try {
+      k.terrain = c["terrain"].as<std::string>();
+      k.duration = c["duration"].as<double>();
+      if (c["goal"]) k.goal = c["goal"].as<double>();
+    } catch (const YAML::Exception&) {
+      throw_input_error(file, c.Mark().line + 1, field, "has a value of the wrong type");
+    }
+    if (!(k.duration > 0))
+      throw_input_error(file, c.Mark().line + 1, field + ".duration", "must be positive");
+    terrain::TerrainSpec::load(k.terrain);  // a bad name fails here, before any run
+    courses.push_back(k);
+  }
+  return courses;
 }
 
 }  // namespace quadstep::eval

@@ -60,6 +60,25 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+// One run of an effect test: the course planned from the standing start with `p` at solver seed
+// `seed` (kEffectSeeds); whether it reached the goal, its highest planned touch-down cost and its
+// CMA-ES work.
+struct EffectRun {
+  bool reached = false;
+  double max_td = 0.0;
+  CycleWork work;
+};
+EffectRun plan_effect_run(const terrain::TerrainSpec& t, CoupledParams p, std::uint64_t seed) {
+  p.solver.seed = seed;
+  RecedingPlanner rp(p, t, standing(t), t.goal());
+  rp.plan_all();
+  EffectRun r;
+  r.reached = rp.reached_goal();
+  for (const Touchdown& td : rp.touchdowns()) r.max_td = std::max(r.max_td, td.cost);
+  r.work = rp.work();
+  return r;
+}
+
 struct CourseReport {
   bool reached = false;
   double speed = 0, max_td_cost = 0, median_ms = 0, max_ms = 0, total_ms = 0;
@@ -537,15 +556,13 @@ TEST(CoupledPlanner, CarriedCovarianceNeedsFewerRetriesOnTheGap) {
     for (const bool carry : {true, false}) {
       CoupledParams p = params();
       p.solver.carry_covariance = carry;
-      p.solver.seed = seed;
-      RecedingPlanner rp(p, t, standing(t), t.goal());
-      rp.plan_all();
-      EXPECT_TRUE(rp.reached_goal()) << "carry " << carry << " seed " << seed;
-      const long r = rp.work().cold + rp.work().forward_cold;
-      retries[carry ? 0 : 1] += r;
+      const EffectRun run = plan_effect_run(t, p, seed);
+      const CycleWork& w = run.work;
+      EXPECT_TRUE(run.reached) << "carry " << carry << " seed " << seed;
+      retries[carry ? 0 : 1] += w.cold + w.forward_cold;
       std::printf("gap25 seed %d carry_covariance %d: %ld retry evaluations of %ld\n",
-                  static_cast<int>(seed), carry, r,
-                  rp.work().warm + rp.work().cold + rp.work().forward + rp.work().forward_cold);
+                  static_cast<int>(seed), carry, w.cold + w.forward_cold,
+                  w.warm + w.cold + w.forward + w.forward_cold);
     }
   }
   EXPECT_LT(retries[0], 0.75 * retries[1]);
@@ -646,26 +663,16 @@ void expect_repair_skips_the_cold_search(const std::string& name) {
     for (const bool repair : {true, false}) {
       CoupledParams p = params();
       p.solver.retry_repair = repair;
-      p.solver.seed = seed;
-      RecedingPlanner rp(p, t, standing(t), t.goal());
-      rp.plan_all();
-      EXPECT_TRUE(rp.reached_goal()) << name << " repair " << repair << " seed " << seed;
-      double max_td = 0.0;
-      for (const Touchdown& td : rp.touchdowns()) max_td = std::max(max_td, td.cost);
-      EXPECT_LT(max_td, 0.8) << name << " repair " << repair << " seed " << seed;
-      const CycleWork& w = rp.work();
+      const EffectRun run = plan_effect_run(t, p, seed);
+      EXPECT_TRUE(run.reached) << name << " repair " << repair << " seed " << seed;
+      EXPECT_LT(run.max_td, 0.8) << name << " repair " << repair << " seed " << seed;
+      const CycleWork& w = run.work;
       std::printf("%s seed %d retry_repair %d: %d retries, %d repaired (%d feasible), %ld retry "
                   "evaluations of %ld\n",
                   name.c_str(), static_cast<int>(seed), repair, w.cold_runs + w.forward_cold_runs,
                   w.repair_runs, w.repair_feasible, w.cold + w.forward_cold,
                   w.warm + w.cold + w.forward + w.forward_cold);
-      CycleWork& sum = work[repair ? 0 : 1];
-      sum.cold += w.cold;
-      sum.forward_cold += w.forward_cold;
-      sum.cold_runs += w.cold_runs;
-      sum.forward_cold_runs += w.forward_cold_runs;
-      sum.repair_runs += w.repair_runs;
-      sum.repair_feasible += w.repair_feasible;
+      work[repair ? 0 : 1].add(w);
     }
   }
   const CycleWork& on = work[0];

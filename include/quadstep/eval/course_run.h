@@ -3,6 +3,8 @@
 // the way the closed-loop tests, the demo and `quadstep bench` count it: the executed touch-downs
 // (eval::TouchdownDetector, costed on the exact terrain), the planner's own touch-downs and cycle
 // times, the CoM's path, and the bar of a crossing.
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -39,5 +41,16 @@ struct CourseRun {
 
 // Runs `options` with the coupled planner and the WBC (whatever its planner and controller say).
 CourseRun run_course(ScenarioOptions options, const Config& config);
+
+// A course of the closed-loop suite (config/bench.yaml bench.courses): a built-in terrain (or a
+// YAML file), the simulated time allowed, s, and the goal x, m (none: the terrain's).
+struct BenchCourse {
+  std::string terrain;
+  double duration = 0;
+  std::optional<double> goal;
+};
+// bench.courses, checked (each entry a map with a known terrain and a positive duration): a bad
+// entry is a one-line input error naming the file, the entry and the problem.
+std::vector<BenchCourse> load_bench_courses(const Config& config);
 
 }  // namespace quadstep::eval
