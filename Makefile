@@ -67,7 +67,7 @@ test-install: build
 # stepping-stone closed loops, every closed loop on the sensed map, and the CLI's default run and
 # demo across the sensed stones: over 10 minutes under ASan on 2 cores, the same code paths as the
 # exact flat, pallet and stairs closed loops it keeps); the Release run has them all.
-ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.CarriedCovarianceNeedsFewerRetries|CoupledPlanner.ForwardRunIsSkippedWhenTheWarmSolutionLeads|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledPlanner.RepairedRetrySkipsTheColdSearch|CoupledPlanner.PolishedRetryStopsAtItsFirstFeasibleSample|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping|CoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Cli.RunWithNoOptionCrossesTheSteppingStones|Cli.DemoCrossesTheStonesAndNamesItsPictures
+ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.CarriedCovarianceNeedsFewerRetries|CoupledPlanner.ForwardRunIsSkippedWhenTheWarmSolutionLeads|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledPlanner.RepairedRetrySkipsTheColdSearch|CoupledPlanner.PolishedRetryStopsAtItsFirstFeasibleSample|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping|CoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Cli.RunWithNoOptionCrossesTheSteppingStones|Cli.DemoCrossesTheStonesAndNamesItsPictures|DecoupledClosedLoop.[A-Za-z]*OnTheSensedMap
 
 test-asan: build-asan
 	cd $(ASAN_BUILD) && env -u DISPLAY ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

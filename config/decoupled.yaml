@@ -67,7 +67,10 @@ edge_cost:
   # forbidden one (1), so a path may run into the unmapped part ahead and be replanned there.
   unknown_cost: 0.5
   terrain_weight: 1.0       # weight of the mean window cost; authors (sum of features) 1
-  # Added per leg whose window has no known cell below footholds.terrain_threshold (ours): the
+  # Added per leg whose window has no cell that is unknown or below footholds.terrain_threshold
+  # (ours; every cell known and forbidden: an unknown cell may still hold a foothold, and counting
+  # it as none put the penalty on every leg beyond the sensor's reach, so the search on the
+  # sensed stepping stones ran out of its budget without a path): the
   # mean of the k cheapest cells is at most 1 per leg, so a leg with no foothold at all cost a
   # quarter of a step and the path on the stairs ran beside them with a leg off the terrain
   # (measured). 10 = twenty 20 cm steps: avoided where any way round exists; where none does the
@@ -175,6 +178,14 @@ footholds:
   # length and step (tuned there on the pallet and stairs; the same robot).
   shin_length: 0.15
   shin_step: 0.06
+  # The shin in stance (ours), at the body's poses at touch-down and at the leg's next lift-off:
+  # the shin (foot → knee; the knee from the trunk on the support plane through the feet, the
+  # preview model's (4)-(7) rule) at shin_samples points stays shin_clearance above the terrain
+  # (m; coupled.cost.shin_constraint.clearance: the capsule's 2 cm radius plus 1 cm). Without it a
+  # hind foot placed 15 cm before the pallet's edge (passing the touch-down check) stayed there
+  # while the body moved on, and the shin hit the edge (pallet, stairs: falls).
+  shin_clearance: 0.03
+  shin_samples: 8
 
 com:
   # Cart-table height h (2)-(3), m: CoM above the CoP, and trunk above the support plane (xpp
@@ -195,6 +206,10 @@ com:
   # path is a guide, the CoP constraint shapes the motion).
   weight_acceleration: 1.0
   weight_tracking: 1.0
+  # Tracking of the goal at the plan's last instant (1/m², ours): the path tracking above is a
+  # guide, and with it alone the CoM came to rest 11-15 cm from the goal (gap25: 1.33 of 1.45 m,
+  # 0.13 m to the side), short of the course's goal line; the CoP constraint still decides.
+  weight_final: 1000.0
   regularization: 1.0e-9
   # Sliding window of phases per QP, and how many of them are kept before the next window (ours:
   # a dense QP of 12 variables per phase; 8 phases = 96 variables).

@@ -1,4 +1,4 @@
-// `quadstep plan`: the coupled planner (Sec. IV) alone, from the standing start to the goal:
+// `quadstep plan`: a planner alone (the coupled one of Sec. IV, or the decoupled one of Sec. II-A), from the standing start to the goal:
 // writes plan.json (phases, footholds, CoP path, planning times) and a top view (costmap,
 // footholds, CoM and CoP paths, support polygons) as PNG.
 // --map exact plans on the exact terrain; --map sensed on the terrain map sensed from the
@@ -25,6 +25,7 @@
 #include "quadstep/eval/touchdowns.h"
 #include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/planners/coupled/receding_planner.h"
+#include "quadstep/planners/decoupled/decoupled_planner.h"
 #include "quadstep/viz/grid_image.h"
 
 namespace quadstep::apps {
@@ -58,20 +59,13 @@ void write_atomic(const std::filesystem::path& file, const std::string& text) {
   std::filesystem::rename(tmp, file);
 }
 
-// The top view: the costmap the plan was made on (Sec. III-A; exact or sensed, unknown cells
-// shown as unknown) sampled on a 2 cm grid around the plan.
-void write_top_view(const terrain::TerrainSpec& t, const terrain::TerrainModel& planned_on,
-                    const std::string& map_name, const planners::coupled::RecedingPlanner& rp,
-                    const Vec2& goal, const std::filesystem::path& file) {
-  const plan::MotionPlan& plan = rp.plan();
-  std::vector<Vec2> com;
-  for (double s = plan.t_start(); s <= plan.t_end(); s += 0.05) {
-    plan::Reference r;
-    plan.sample(s, r);
-    com.push_back(r.com_pos.head<2>());
-  }
+// The costmap the plan was made on (Sec. III-A; exact or sensed, unknown cells shown as
+// unknown) sampled on a 2 cm grid covering `pts` and the goal with a 0.8 m border.
+viz::GridImage costmap_view(const terrain::TerrainModel& planned_on, const std::string& map_name,
+                            const std::vector<Vec2>& pts, const Vec2& goal,
+                            const std::string& title) {
   Vec2 lo(-0.8, -0.8), hi(0.8, 0.8);
-  for (const Vec2& p : com) {
+  for (const Vec2& p : pts) {
     lo = lo.cwiseMin(p - Vec2(0.8, 0.8));
     hi = hi.cwiseMax(p + Vec2(0.8, 0.8));
   }
@@ -95,9 +89,29 @@ void write_top_view(const terrain::TerrainSpec& t, const terrain::TerrainModel& 
                                    : std::numeric_limits<float>::quiet_NaN();
     }
   g.values = values;
-  viz::GridImage img(
-      g, {viz::ColorMap::kGreyCost, 0, 1},
-      {t.name() + ": coupled plan (Sec. IV) on the " + map_name + " costmap", "cost"});
+  return viz::GridImage(g, {viz::ColorMap::kGreyCost, 0, 1}, {title, "cost"});
+}
+
+// The CoM path of a plan, every 50 ms.
+std::vector<Vec2> com_path(const plan::MotionPlan& plan) {
+  std::vector<Vec2> com;
+  for (double s = plan.t_start(); s <= plan.t_end(); s += 0.05) {
+    plan::Reference r;
+    plan.sample(s, r);
+    com.push_back(r.com_pos.head<2>());
+  }
+  return com;
+}
+
+// The top view of a coupled plan: costmap, support polygons, CoM and CoP paths, footholds.
+void write_top_view(const terrain::TerrainSpec& t, const terrain::TerrainModel& planned_on,
+                    const std::string& map_name, const planners::coupled::RecedingPlanner& rp,
+                    const Vec2& goal, const std::filesystem::path& file) {
+  const std::vector<Vec2> com = com_path(rp.plan());
+  viz::GridImage img = costmap_view(
+      planned_on, map_name, com, goal,
+      t.name() + ": coupled plan (Sec. IV) on the " + map_name + " costmap");
+  const bool sensed = map_name == "sensed";
   for (const auto& poly : rp.support_polygons()) img.polygon(poly, viz::colors::kGreen, 0.04, 1.0);
   img.path(com, viz::colors::kBlue, 2.0);
   std::vector<Vec2> cop;
@@ -119,17 +133,134 @@ void write_top_view(const terrain::TerrainSpec& t, const terrain::TerrainModel& 
   img.write_png(file);
 }
 
+
+// `plan --planner decoupled`: the decoupled planner (Sec. II-A) from the standing start to the
+// goal. plan.json: the body path, the search (expansions, states, ε and bound per iteration), the
+// footholds with their costs, the phases and the planning times per stage; plan.png: the states
+// the search reached, the body path, the CoM path and the footholds on the costmap.
+void plan_decoupled(const PlanOptions& opt, const Config& cfg, eval::Scenario& sc,
+                    const Vec2& goal) {
+  const terrain::TerrainSpec& t = sc.terrain();
+  const terrain::TerrainModel& planned_on = sc.planning_terrain();
+  const planners::CrawlStart s = sc.crawl_start();
+  const auto params = planners::decoupled::DecoupledParams::from_config(cfg, sc.model());
+  planners::decoupled::DecoupledPlanner planner(params, planned_on);
+  const planners::decoupled::DecoupledResult& r = planner.plan(
+      planners::decoupled::DecoupledStart::from_preview(
+          planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet)),
+      goal);
+
+  nlohmann::json j;
+  j["terrain"] = t.name();
+  j["planner"] = "decoupled";
+  j["map"] = opt.map;
+  j["reached_goal"] = r.reached_goal;
+  if (!r.reached_goal) j["stop_reason"] = r.reason;
+  j["goal"] = vec(goal);
+  for (const auto& p : r.body_path) j["body_path"].push_back({p.x, p.y, p.yaw});
+  nlohmann::json search{{"expansions", r.expansions},
+                        {"states", r.states},
+                        {"path_cost", r.path_cost},
+                        {"bound", r.path_bound}};
+  for (const auto& it : r.iterations)
+    search["iterations"].push_back({{"epsilon", it.epsilon},
+                                    {"cost", it.cost},
+                                    {"bound", it.bound},
+                                    {"expansions", it.expansions},
+                                    {"seconds", it.seconds},
+                                    {"complete", it.complete}});
+  j["search"] = search;
+  double max_cost = 0, max_exact = 0;
+  for (const auto& st : r.steps) {
+    const double exact = t.cost(st.to.x(), st.to.y());
+    j["footholds"].push_back({{"foot", idx(st.foot)},
+                              {"from", vec(st.from)},
+                              {"pos", vec(st.to)},
+                              {"cost", st.cost},
+                              {"exact_cost", exact},
+                              {"body_pose", st.pose}});
+    max_cost = std::max(max_cost, st.cost);
+    max_exact = std::max(max_exact, exact);
+  }
+  j["held"] = r.held;
+  j["fallbacks"] = r.fallbacks;
+  j["max_touchdown_cost"] = max_cost;
+  j["max_touchdown_exact_cost"] = max_exact;
+  j["com"] = {{"ok", r.com_ok}, {"final", vec(r.final_com)}};
+  j["duration_s"] = r.plan.duration();
+  for (const auto& ph : r.plan.phases()) {
+    nlohmann::json p{{"t_start", ph.t_start}, {"duration", ph.duration}};
+    for (Foot f : kFeet) {
+      p["stance"].push_back(ph.stance[idx(f)]);
+      p["foot_end"].push_back(vec(ph.foot_end[idx(f)]));
+    }
+    j["phases"].push_back(p);
+  }
+  j["planning"] = {{"first_solution_ms", 1e3 * r.seconds_first_solution},
+                   {"body_path_ms", 1e3 * r.seconds_path},
+                   {"footholds_ms", 1e3 * r.seconds_footholds},
+                   {"com_ms", 1e3 * r.seconds_com},
+                   {"total_ms", 1e3 * r.seconds_total}};
+  const std::filesystem::path dir(opt.out_dir);
+  std::filesystem::create_directories(dir);
+  write_atomic(dir / "plan.json", j.dump(2));
+
+  // plan.png
+  const std::vector<Vec2> com = com_path(r.plan);
+  std::vector<Vec2> pts = com;
+  for (const auto& p : r.body_path) pts.emplace_back(p.x, p.y);
+  viz::GridImage img = costmap_view(
+      planned_on, opt.map, pts, goal,
+      t.name() + ": decoupled plan (Sec. II-A) on the " + opt.map + " costmap");
+  auto& lattice = planner.lattice();
+  for (int id = 0; id < lattice.num_states(); ++id) {
+    const auto p = lattice.pose(id);
+    img.marker(Vec2(p.x, p.y), viz::colors::kLightGrey, viz::Marker::kSquare, 2.0);
+  }
+  std::vector<Vec2> body;
+  for (const auto& p : r.body_path) body.emplace_back(p.x, p.y);
+  img.path(body, viz::colors::kOrange, 2.0);
+  img.path(com, viz::colors::kBlue, 2.0);
+  for (const auto& st : r.steps)
+    img.marker(st.to.head<2>(), st.cost < 0.8 ? viz::colors::kPurple : viz::colors::kRed,
+               viz::Marker::kDisc, 7.0);
+  img.marker(goal, viz::colors::kRed, viz::Marker::kCross, 14.0);
+  std::vector<viz::LegendEntry> legend = {
+      {"states the search reached", viz::colors::kLightGrey, true, viz::Marker::kSquare},
+      {"body path (ARA*)", viz::colors::kOrange},
+      {"CoM path", viz::colors::kBlue},
+      {"footholds", viz::colors::kPurple, true, viz::Marker::kDisc},
+      {"goal", viz::colors::kRed, true, viz::Marker::kCross}};
+  if (opt.map == "sensed")
+    legend.push_back({"unknown (cost 1)", viz::kUnknownColor, true, viz::Marker::kSquare});
+  img.legend(legend);
+  img.write_png(dir / "plan.png");
+
+  std::printf(
+      "%s: map=%s planner=decoupled reached_goal=%d footholds=%zu max foothold cost %.2f (exact "
+      "%.2f) held=%d duration %.1f s; search: %ld expansions, %ld states, bound %.2f, first "
+      "solution %.1f ms; planning total %.1f ms (path %.1f, footholds %.1f, CoM %.1f) -> "
+      "%s/plan.json, plan.png\n",
+      t.name().c_str(), opt.map.c_str(), r.reached_goal, r.steps.size(), max_cost, max_exact,
+      r.held, r.plan.duration(), r.expansions, r.states, r.path_bound,
+      1e3 * r.seconds_first_solution, 1e3 * r.seconds_total, 1e3 * r.seconds_path,
+      1e3 * r.seconds_footholds, 1e3 * r.seconds_com, opt.out_dir.c_str());
+  if (!r.reached_goal) std::printf("stopped: %s\n", r.reason.c_str());
+}
+
 }  // namespace
 
 void add_plan_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "plan",
-      "Plan a whole course with the coupled planner on the exact terrain or the map sensed from "
+      "Plan a whole course with the coupled or the decoupled planner on the exact terrain or the map sensed from "
       "the standing start (no simulation): "
       "writes plan.json, plan.png (costmap, footholds, CoM/CoP paths, support polygons) and "
       "the planning times");
   static PlanOptions opt;
-  cmd->add_option("--planner", opt.planner, "coupled (CMA-ES planner, Sec. IV)")
+  cmd->add_option("--planner", opt.planner,
+                  "coupled (CMA-ES planner, Sec. IV) or decoupled (ARA* body path, footholds, "
+                  "quintic CoM, Sec. II-A)")
       ->capture_default_str();
   cmd->add_option("--terrain", opt.terrain,
                   "Built-in terrain name (see `quadstep terrains`) or a YAML file")
@@ -145,9 +276,9 @@ void add_plan_command(CLI::App& app) {
                   "Parameter folder (default: config/ of the data root)");
   cmd->add_option("--set", opt.sets, "Override one parameter: section.key=value (repeatable)");
   cmd->callback([] {
-    if (opt.planner != "coupled")
+    if (opt.planner != "coupled" && opt.planner != "decoupled")
       throw_input_error("--planner", 0, "",
-                        "unknown planner '" + opt.planner + "' (choose: coupled)");
+                        "unknown planner '" + opt.planner + "' (choose: coupled, decoupled)");
     Config cfg = opt.config_dir.empty() ? Config::load_default() : Config::load_dir(opt.config_dir);
     for (const auto& s : opt.sets) cfg.set(s);
     // The standing start of the closed loop (the robot placed at the terrain's start).
@@ -162,6 +293,7 @@ void add_plan_command(CLI::App& app) {
     const planners::CrawlStart s = sc.crawl_start();
     const auto params = planners::coupled::CoupledParams::from_config(cfg, sc.model());
     const Vec2 goal(opt.goal_x.value_or(t.goal().x()), t.goal().y());
+    if (opt.planner == "decoupled") return plan_decoupled(opt, cfg, sc, goal);
     planners::coupled::RecedingPlanner rp(
         params, planned_on, planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet),
         goal);

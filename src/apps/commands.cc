@@ -21,6 +21,7 @@
 #include "quadstep/eval/run_pictures.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/eval/touchdowns.h"
+#include "quadstep/planners/registry.h"
 #include "quadstep/sim/renderer.h"
 #include "quadstep/terrain/terrain_family.h"
 #include "quadstep/terrain/terrain_spec.h"
@@ -94,7 +95,7 @@ double walking_time_limit(const Config& cfg, const terrain::TerrainSpec& spec, d
 
 // What `run` and `demo` do: one closed-loop run with a progress line every `progress_period`
 // simulated seconds; metrics.json, log.csv and the pictures in `out_dir` (and frames every
-// `frames_period` s under a display); a coupled-planner run judged by the course bar
+// `frames_period` s under a display); a terrain-aware planner's run judged by the course bar
 // (eval::CourseRecorder, as `bench` and the closed-loop tests). Returns the exit code: 3 if the
 // robot fell or a judged course failed (unless it only ran out of a time the user set), else 0.
 int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const std::string& out_dir,
@@ -102,7 +103,7 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
                     bool user_duration) {
   prepare_out_dir(out_dir);
   eval::Scenario scenario(opt, cfg);
-  const bool judged = opt.planner == "coupled" && opt.controller == "wbc";
+  const bool judged = planners::has_planner(opt.planner) && opt.controller == "wbc";
   std::optional<eval::CourseRecorder> course;
   if (judged) course.emplace(scenario, opt, cfg);
   // Rendered frames, when a display is there.
@@ -118,7 +119,7 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
   }
   std::printf("%s: %s controller, planner %s, map %s, at most %.0f s simulated\n",
               scenario.terrain().name().c_str(), opt.controller.c_str(), opt.planner.c_str(),
-              opt.planner == "coupled" ? opt.map.c_str() : "-", opt.duration);
+              planners::has_planner(opt.planner) ? opt.map.c_str() : "-", opt.duration);
   std::fflush(stdout);
   // Executed footholds, costed on the exact terrain (as the closed-loop tests count them).
   eval::TouchdownDetector touchdowns(scenario.terrain());

@@ -7,7 +7,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "quadstep/core/error.h"
-#include "quadstep/planners/coupled/receding_planner.h"
+#include "quadstep/plan/planner_source.h"
+#include "quadstep/planners/registry.h"
 #include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::eval {
@@ -109,7 +110,7 @@ CourseRecorder::CourseRecorder(Scenario& scenario, const ScenarioOptions& option
     : scenario_(scenario), detector_(scenario.terrain()) {
   // The scenario builds the planner's reference source; keep a handle for its reports.
   scenario.set_source_wrapper([this](plan::ReferenceSource& s) -> plan::ReferenceSource& {
-    coupled_ = dynamic_cast<const planners::coupled::CoupledReferenceSource*>(&s);
+    planner_ = dynamic_cast<const plan::PlannerSource*>(&s);
     return s;
   });
   out_.goal_x = options.goal_x.value_or(scenario.terrain().goal().x());
@@ -120,13 +121,15 @@ CourseRecorder::CourseRecorder(Scenario& scenario, const ScenarioOptions& option
 
 void CourseRecorder::observe(const sim::StepSample& s) {
   // The source lives inside run(): copy its reports while it does.
-  if (coupled_) {
-    const auto& rp = coupled_->planner();
-    out_.planner_reached = rp.reached_goal();
-    if (rp.failed() && out_.planner_stop.empty()) out_.planner_stop = rp.stop_reason();
-    if (rp.cycle_seconds().size() != out_.cycle_seconds.size())
-      out_.cycle_seconds = rp.cycle_seconds();
-    if (rp.touchdowns().size() != out_.planned.size()) out_.planned = rp.touchdowns();
+  if (planner_) {
+    out_.planner_reached = planner_->reached_goal();
+    out_.planner_stop = planner_->stop_reason();
+    if (planner_->planning_seconds().size() != out_.cycle_seconds.size())
+      out_.cycle_seconds = planner_->planning_seconds();
+    // (A replan may replace planned touch-downs without changing their number.)
+    const auto& td = planner_->planned_touchdowns();
+    if (td.size() != out_.planned.size() || (!td.empty() && td.back().t != out_.planned.back().t))
+      out_.planned = td;
   }
   out_.com_x.emplace_back(s.state.t, s.world.com_position().x());
   detector_.update(s.state.t, s.world);
@@ -154,7 +157,7 @@ CourseRun CourseRecorder::finish(ScenarioResult result, double goal_margin) {
 
 CourseRun run_course(ScenarioOptions options, const Config& config) {
   options.controller = "wbc";
-  options.planner = "coupled";
+  if (!planners::has_planner(options.planner)) options.planner = "coupled";
   Scenario sc(options, config);
   CourseRecorder recorder(sc, options, config);
   ScenarioResult result = sc.run([&](const sim::StepSample& s) { recorder.observe(s); });

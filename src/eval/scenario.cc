@@ -7,8 +7,7 @@
 #include "quadstep/core/paths.h"
 #include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/plan/motion_plan.h"
-#include "quadstep/planners/coupled/receding_planner.h"
-#include "quadstep/planners/decoupled/decoupled_planner.h"
+#include "quadstep/planners/registry.h"
 #include "quadstep/sim/runner.h"
 
 namespace quadstep::eval {
@@ -25,15 +24,17 @@ class HoldReference final : public sim::ReferenceSource {
 
 // The sensed map in the loop: scans on the pipeline's schedule (every scan_period of simulated
 // time, from the true base pose: the state estimate is ground truth) before it asks the wrapped
-// source for the reference, so a replan in that call sees the latest map.
+// source for the reference, so a replan in that call sees the latest map; after a scan it tells
+// the planner (if any) that its map changed.
 class ScanningSource final : public sim::ReferenceSource {
  public:
   ScanningSource(sim::ReferenceSource& inner, mapping::TerrainPipeline& pipeline,
-                 const sim::World& world)
-      : inner_(inner), pipeline_(pipeline), world_(world) {}
+                 const sim::World& world, plan::PlannerSource* planner)
+      : inner_(inner), pipeline_(pipeline), world_(world), planner_(planner) {}
   void reference(const control::RobotState& s, plan::Reference& ref) override {
     const mapping::Pose pose = mapping::base_pose_from_q(s.q);
-    pipeline_.maybe_scan(world_.model(), world_.data(), pose, pose, s.t);
+    if (pipeline_.maybe_scan(world_.model(), world_.data(), pose, pose, s.t) && planner_)
+      planner_->map_changed();
     inner_.reference(s, ref);
   }
   bool finished(double t) const override { return inner_.finished(t); }
@@ -42,6 +43,7 @@ class ScanningSource final : public sim::ReferenceSource {
   sim::ReferenceSource& inner_;
   mapping::TerrainPipeline& pipeline_;
   const sim::World& world_;
+  plan::PlannerSource* planner_;
 };
 
 }  // namespace
@@ -67,11 +69,12 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
     throw_input_error("--controller", 0, "",
                       "unknown controller '" + opt.controller + "' (choose: stand, wbc)");
   }
-  if (opt.planner != "none" && opt.planner != "scripted" && opt.planner != "coupled" &&
-      opt.planner != "decoupled")
-    throw_input_error(
-        "--planner", 0, "",
-        "unknown planner '" + opt.planner + "' (choose: none, scripted, coupled, decoupled)");
+  if (opt.planner != "none" && opt.planner != "scripted" && !planners::has_planner(opt.planner)) {
+    std::string known = "none, scripted";
+    for (const std::string& n : planners::planner_names()) known += ", " + n;
+    throw_input_error("--planner", 0, "",
+                      "unknown planner '" + opt.planner + "' (choose: " + known + ")");
+  }
   if (opt.planner != "none" && opt.controller != "wbc")
     throw_input_error("--planner", 0, "", "the " + opt.planner + " planner needs --controller wbc");
   if (opt.map != "exact" && opt.map != "sensed")
@@ -131,36 +134,30 @@ void Scenario::set_plan(plan::MotionPlan plan) {
 }
 
 ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& observer) {
-  // The coupled planner (Sec. IV-B) on a receding horizon: it replans from the predicted state
-  // while the committed phase executes, on the exact terrain (TerrainSpec) or the sensed map.
-  std::unique_ptr<planners::coupled::CoupledReferenceSource> coupled;
-  if (!have_plan_ && opt_.planner == "coupled") {
-    const planners::CrawlStart s = crawl_start();
-    const auto params = planners::coupled::CoupledParams::from_config(cfg_, *model_);
-    const Vec2 goal(opt_.goal_x.value_or(terrain_.goal().x()), terrain_.goal().y());
-    coupled = std::make_unique<planners::coupled::CoupledReferenceSource>(
-        params, planning_terrain(),
-        planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet), goal,
-        planners::coupled::StallParams::from_config(cfg_));
-  }
-  // The decoupled planner (Sec. II-A, refs [1, 2]): ARA* body path, footholds, quintic CoM, all
-  // planned at the start on the planning terrain. (Not yet: the replan on a foot off its
-  // foothold, which needs the measured feet, and on a sensed map's change.)
-  std::unique_ptr<planners::decoupled::DecoupledReferenceSource> decoupled;
-  if (!have_plan_ && opt_.planner == "decoupled") {
-    const planners::CrawlStart s = crawl_start();
-    const auto params = planners::decoupled::DecoupledParams::from_config(cfg_, *model_);
-    const Vec2 goal(opt_.goal_x.value_or(terrain_.goal().x()), terrain_.goal().y());
-    decoupled = std::make_unique<planners::decoupled::DecoupledReferenceSource>(
-        params, planning_terrain(),
-        planners::decoupled::DecoupledStart::from_preview(
-            planners::coupled::preview_start(s.t0, s.com, s.base_rpy, s.feet)),
-        goal);
+  // A terrain-aware planner by name (planners/registry.h: the coupled planner on its receding
+  // horizon, the decoupled one planned at the start), on the planning terrain (exact or sensed).
+  // The measured feet for its replans: forward kinematics of the loop's state on a model of its
+  // own (the controller's model holds the controller's state).
+  std::unique_ptr<plan::PlannerSource> planner;
+  std::unique_ptr<robot::RobotModel> feet_model;
+  if (!have_plan_ && planners::has_planner(opt_.planner)) {
+    feet_model = std::make_unique<robot::RobotModel>(
+        data_path(cfg_.get<std::string>("sim.robot_model")).string());
+    robot::RobotModel* fk = feet_model.get();
+    planners::PlannerContext ctx{cfg_, *model_, planning_terrain(), crawl_start(),
+                                 Vec2(opt_.goal_x.value_or(terrain_.goal().x()), terrain_.goal().y()),
+                                 [fk](const RobotState& s) {
+                                   fk->update(s.q, s.v);
+                                   FootArray<Vec3> feet;
+                                   for (Foot f : kFeet) feet[idx(f)] = fk->foot_position(f);
+                                   return feet;
+                                 }};
+    planner = planners::make_planner(opt_.planner, ctx);
   }
   // The reference: a given plan, the scripted crawl to the goal, or (WBC) standing still. The
   // scripted crawl keeps the exact terrain with either map (it is the WBC's test reference, not
   // a terrain-aware planner); so does the WBC itself (contact normals).
-  if (!have_plan_ && !coupled && !decoupled && opt_.controller == "wbc") {
+  if (!have_plan_ && !planner && opt_.controller == "wbc") {
     const planners::ScriptedCrawl crawl(planners::CrawlParams::from_config(cfg_));
     if (opt_.planner == "scripted") {
       const double goal = opt_.goal_x.value_or(terrain_.goal().x());
@@ -172,14 +169,14 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   }
   HoldReference hold;
   sim::PlanReference from_plan(plan_);
-  sim::ReferenceSource& chosen = coupled      ? static_cast<sim::ReferenceSource&>(*coupled)
-                                 : decoupled  ? static_cast<sim::ReferenceSource&>(*decoupled)
+  sim::ReferenceSource& chosen = planner      ? static_cast<sim::ReferenceSource&>(*planner)
                                  : have_plan_ ? static_cast<sim::ReferenceSource&>(from_plan)
                                               : hold;
   sim::ReferenceSource& wrapped = wrap_ ? wrap_(chosen) : chosen;
   // Outermost, so a test's wrapper still receives the planner's own source.
   std::unique_ptr<ScanningSource> scanning;
-  if (pipeline_) scanning = std::make_unique<ScanningSource>(wrapped, *pipeline_, *world_);
+  if (pipeline_)
+    scanning = std::make_unique<ScanningSource>(wrapped, *pipeline_, *world_, planner.get());
   sim::ReferenceSource& source = scanning ? *scanning : wrapped;
 
   sim::RunOptions run;

@@ -1,5 +1,6 @@
 #pragma once
-// One closed-loop course of the coupled planner (Sec. IV) and the whole-body controller, measured
+// One closed-loop course of a terrain-aware planner (plan::PlannerSource: the coupled planner of
+// Sec. IV or the decoupled one of Sec. II-A) and the whole-body controller, measured
 // the way the closed-loop tests, the demo and `quadstep bench` count it: the executed touch-downs
 // (eval::TouchdownDetector, costed on the exact terrain), the planner's own touch-downs and cycle
 // times, the CoM's path, and the bar of a crossing.
@@ -12,8 +13,8 @@
 #include "quadstep/eval/scenario.h"
 #include "quadstep/eval/touchdowns.h"
 
-namespace quadstep::planners::coupled {
-class CoupledReferenceSource;
+namespace quadstep::plan {
+class PlannerSource;
 }
 
 namespace quadstep::eval {
@@ -27,8 +28,9 @@ struct CourseRun {
   std::vector<double> cycle_seconds;  // the planner's optimization times
   std::vector<std::pair<double, double>> com_x;  // (t, CoM x) at every physics step
   double touchdown_limit = 0.8;  // the terrain boundary (coupled.cost.terrain_constraint)
-  // Why the planner stopped when it failed (RecedingPlanner::stop_reason: "stalled at CoM x ..."
-  // or "out of planned time ..."), empty otherwise.
+  // Why the planner stopped when it failed (PlannerSource::stop_reason; the coupled planner's
+  // "stalled at CoM x ..." or "out of planned time ...", the decoupled planner's stage that
+  // failed), empty otherwise.
   std::string planner_stop;
   double max_cost = 0;           // highest executed touch-down cost
 
@@ -59,9 +61,10 @@ struct CourseRun {
   Failure failure(double goal_margin) const;
 };
 
-// The measurements of a course on a Scenario about to run with the coupled planner: construct it
-// before Scenario::run (it wraps the reference source to read the planner's reports), hand every
-// step to observe(), and finish() with the run's result. run_course is a Scenario with one.
+// The measurements of a course on a Scenario about to run with a terrain-aware planner: construct
+// it before Scenario::run (it wraps the reference source to read the planner's reports through
+// plan::PlannerSource), hand every step to observe(), and finish() with the run's result.
+// run_course is a Scenario with one.
 class CourseRecorder {
  public:
   CourseRecorder(Scenario& scenario, const ScenarioOptions& options, const Config& config);
@@ -76,12 +79,13 @@ class CourseRecorder {
 
  private:
   Scenario& scenario_;
-  const planners::coupled::CoupledReferenceSource* coupled_ = nullptr;
+  const plan::PlannerSource* planner_ = nullptr;
   TouchdownDetector detector_;
   CourseRun out_;
 };
 
-// Runs `options` with the coupled planner and the WBC (whatever its planner and controller say).
+// Runs `options` with the WBC and its planner (a registered planner, planners/registry.h; the
+// coupled planner when it names none or the scripted crawl).
 CourseRun run_course(ScenarioOptions options, const Config& config);
 
 // A course of the closed-loop suite (config/bench.yaml bench.courses): a built-in terrain (or a

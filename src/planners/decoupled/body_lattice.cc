@@ -214,7 +214,10 @@ BodyLattice::LegWindow BodyLattice::leg_window(bool left, const Vec2& foot, doub
     const TerrainRaster::Sample t =
         raster_.at(f.x() + c * o.x() - s * o.y(), f.y() + s * o.x() + c * o.y());
     window_cost_[i] = t.known ? t.cost : p_.unknown_cost;
-    footholds += t.known && t.cost < p_.foothold_threshold;
+    // A foothold may be there: a cheap known cell, or an unknown one (the sensed map's ground not
+    // seen yet, priced at unknown_cost above; counting it as no foothold put +10 on every leg
+    // beyond the sensor's reach and the search on the sensed stones ran out of its budget).
+    footholds += !t.known || t.cost < p_.foothold_threshold;
     order_[i] = i;
   }
   const int kk = std::min(p_.cheapest, n);

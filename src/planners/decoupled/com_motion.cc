@@ -96,11 +96,15 @@ bool ComPlanner::solve_window(const ComState& s, const std::vector<ComPhase>& ph
       const double sk = static_cast<double>(k) / (samples - 1);
       basis(sk, T, pos, vel, acc);
       const Vec2 ref = ph.ref_start + sk * (ph.ref_end - ph.ref_start);
+      // The plan's last instant: the goal, held firmly.
+      const double wk = rest && first + w == last_of_plan && k == samples - 1
+                            ? wt + p_.weight_final
+                            : wt;
       for (int a = 0; a < 2; ++a) {
         const int oa = o + a * kCoeffs;
         for (int i = 0; i < kCoeffs; ++i) {
-          g_[oa + i] += -2.0 * wt * ref[a] * pos[i];
-          for (int j = 0; j < kCoeffs; ++j) H(oa + i, oa + j) += 2.0 * wt * pos[i] * pos[j];
+          g_[oa + i] += -2.0 * wk * ref[a] * pos[i];
+          for (int j = 0; j < kCoeffs; ++j) H(oa + i, oa + j) += 2.0 * wk * pos[i] * pos[j];
         }
       }
       const bool swing = ph.swing >= 0;

@@ -49,6 +49,7 @@ DecoupledPlanner::DecoupledPlanner(const DecoupledParams& params,
   Vec2 mean = Vec2::Zero();
   for (const Vec2& s : p_.preview.stance) mean += 0.25 * s;
   com_offset_ = -mean;
+  footholds_.set_trunk(&p_.preview, com_offset_);
 }
 
 Pose DecoupledPlanner::body_pose(const Vec2& com, double yaw) const {
@@ -95,6 +96,14 @@ const DecoupledResult& DecoupledPlanner::plan(const DecoupledStart& start, const
   for (int id : ar.path) r.body_path.push_back(lattice_.pose(id));
   // The path starts at the exact start pose (the lattice rounds it to its cell).
   r.body_path.front() = s0;
+  // It ends at the goal itself: the goal region admits poses up to goal_tolerance short of it,
+  // so the last lattice pose is followed by the goal's pose at its heading (the footholds stage
+  // checks the steps to it like any other).
+  {
+    const Pose& last = r.body_path.back();
+    const Pose at_goal = body_pose(goal, last.yaw);
+    if (std::hypot(at_goal.x - last.x, at_goal.y - last.y) > 1e-3) r.body_path.push_back(at_goal);
+  }
   // Yaws unwrapped along the path (the attitude splines interpolate them).
   for (size_t i = 1; i < r.body_path.size(); ++i)
     r.body_path[i].yaw = r.body_path[i - 1].yaw +
@@ -162,7 +171,9 @@ const DecoupledResult& DecoupledPlanner::plan(const DecoupledStart& start, const
   }
   // Stop: the last four-leg phase ends at rest at the final body pose's CoM.
   {
-    const Vec2 final_ref = fr.complete ? com_of(r.body_path.back()) : ref;
+    // At the goal itself: the goal region admits body poses up to goal_tolerance short of it,
+    // and the CoM may end anywhere inside the final stance polygon (shrunk by r, the QP checks).
+    const Vec2 final_ref = fr.complete ? goal : ref;
     if (phases.size() == 1 || phases.back().swing >= 0) {
       ComPhase st;
       st.feet = xy(feet);
@@ -248,7 +259,25 @@ DecoupledReferenceSource::DecoupledReferenceSource(const DecoupledParams& params
     : planner_(params, terrain), terrain_(terrain), goal_(goal), feet_(std::move(feet)) {
   // The whole course is planned before the robot moves.
   first_ = planner_.plan(start, goal);
-  plan_ = first_.plan;
+  adopt(first_, start.t);
+}
+
+void DecoupledReferenceSource::adopt(const DecoupledResult& r, double t) {
+  plan_ = r.plan;
+  seconds_.push_back(r.seconds_total);
+  reached_ = r.reached_goal;
+  stop_reason_ = r.reason;
+  // The touch-downs: those up to t as they were, then the new plan's (each swing phase's end).
+  while (!touchdowns_.empty() && touchdowns_.back().t > t) touchdowns_.pop_back();
+  for (const plan::Phase& ph : plan_.phases()) {
+    const double end = ph.t_start + ph.duration;
+    if (ph.num_stance() != 3 || end <= t) continue;
+    for (int l = 0; l < kNumLegs; ++l)
+      if (!ph.stance[l]) {
+        const Vec3& f = ph.foot_end[l];
+        touchdowns_.push_back({end, kFeet[l], f, terrain_.cost(f.x(), f.y())});
+      }
+  }
 }
 
 void DecoupledReferenceSource::map_changed() {
@@ -283,9 +312,11 @@ void DecoupledReferenceSource::replan(const RobotState& state, int phase,
   // The new plan replaces the old one only if it planned some motion (a failed stage keeps the
   // old plan, whose remaining footholds are still the best known).
   if (!r.plan.empty() && (r.reached_goal || r.plan.num_phases() > 2)) {
-    plan_ = r.plan;
+    adopt(r, state.t);
     checked_phase_ = 0;
     e.ok = true;
+  } else {
+    seconds_.push_back(r.seconds_total);
   }
   replans_.push_back(e);
 }
@@ -311,6 +342,11 @@ void DecoupledReferenceSource::reference(const RobotState& state, plan::Referenc
             why = buf;
           }
         }
+    }
+    if (why.empty() && map_dirty_ && !reached_) {
+      // A plan short of the goal: the map has grown, plan on from here.
+      map_dirty_ = false;
+      why = "the map grew: planning on towards the goal";
     }
     if (why.empty() && map_dirty_) {
       map_dirty_ = false;

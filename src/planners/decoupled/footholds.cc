@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "planners/decoupled/samples.h"
+#include "quadstep/plan/trajectory.h"
 #include "quadstep/planners/common/foothold_checks.h"
 
 namespace quadstep::planners::decoupled {
@@ -59,9 +60,40 @@ bool FootholdPlanner::within_reach(Foot l, const Vec2& xy, const Pose& pose) con
   return std::abs(dx) <= p_.reach.x() + 1e-9 && std::abs(dy) <= p_.reach.y() + 1e-9;
 }
 
+bool FootholdPlanner::stance_shin_clear(Foot l, const Vec3& foot, const Pose& body,
+                                        const FootArray<Vec3>& feet, double ground) {
+  FootArray<Vec3> stance = feet;
+  stance[idx(l)] = foot;
+  const double c = std::cos(body.yaw), s = std::sin(body.yaw);
+  const Vec2 com(body.x + c * com_offset_.x() - s * com_offset_.y(),
+                 body.y + s * com_offset_.x() + c * com_offset_.y());
+  const Vec2 heading(c, s);
+  // The trunk on the support plane through the feet (rest-to-rest over a second: the plane's
+  // attitude within the angular-acceleration limit).
+  const preview::PreviewParams::TrunkEnd trunk =
+      trunk_->trunk_end(stance, com, Vec3(0.0, 0.0, body.yaw), 1.0, heading);
+  const Vec3 hip = Vec3(com.x(), com.y(), trunk.com_z) + trunk.R * trunk_->hip_from_com[idx(l)];
+  const Vec3 knee = trunk_->knee(idx(l), hip, foot, heading);
+  const Vec3 shin = knee - foot;
+  const double ground0 = std::isnan(ground) ? foot.z() - foot_radius_ : ground;
+  // Over a raised surface the gap is measured across the shin (clearance / cos θ vertically), as
+  // in the coupled planner's shin keep-out.
+  const double cos_t = std::max(shin.head<2>().norm() / std::max(shin.norm(), 1e-9), 0.3);
+  for (int k = 1; k <= p_.shin_samples; ++k) {
+    const Vec3 q = foot + (static_cast<double>(k) / p_.shin_samples) * shin;
+    const TerrainRaster::Sample t = raster_.at(q.x(), q.y());
+    if (!t.known) continue;
+    const double gap =
+        t.height > ground0 + foot_radius_ ? p_.shin_clearance / cos_t : p_.shin_clearance;
+    if (q.z() < t.height + gap) return false;
+  }
+  return true;
+}
+
 FootholdPlanner::Candidate FootholdPlanner::evaluate(Foot l, const Vec2& xy, const Vec2& target,
                                                      const Pose& touch, const Pose& lift,
-                                                     const FootArray<Vec3>& feet, Foot n) {
+                                                     const FootArray<Vec3>& feet, Foot n,
+                                                     const Pose* swing_from) {
   Candidate c;
   c.xy = xy;
   // Terrain: the exact cost of the foothold itself strictly below the threshold, and its four
@@ -94,6 +126,29 @@ FootholdPlanner::Candidate FootholdPlanner::evaluate(Foot l, const Vec2& xy, con
   if (!within_reach(l, xy, touch) || !within_reach(l, xy, lift)) {
     c.reject = Reject::kReach;
     return c;
+  }
+  // The shin over the stance: at touch-down and at the next lift-off.
+  if (trunk_) {
+    const Vec3 foot(xy.x(), xy.y(), terrain_.height(xy.x(), xy.y()) + foot_radius_);
+    if (!stance_shin_clear(l, foot, touch, feet) || !stance_shin_clear(l, foot, lift, feet)) {
+      c.reject = Reject::kStanceShin;
+      return c;
+    }
+    // And late in the swing, the foot coming down onto it (over an edge it steps down from or
+    // up to), on plan::SwingTrajectory's path with the trunk between its lift-off and
+    // touch-down poses.
+    if (swing_from) {
+      const Vec3 from = feet[idx(l)];
+      const plan::SwingTrajectory path(from, foot, 1.0,
+                                       preview::swing_step_height(*trunk_, terrain_, from, foot));
+      for (double tau : {0.7, 0.85}) {
+        if (!stance_shin_clear(l, path.pos(tau), lerp(*swing_from, touch, tau), feet,
+                               foot.z() - foot_radius_)) {
+          c.reject = Reject::kStanceShin;
+          return c;
+        }
+      }
+    }
   }
   // The support triangle of the next swing: the three feet left when leg n lifts.
   std::array<Vec2, 3> tri;
@@ -146,14 +201,17 @@ FootholdResult FootholdPlanner::plan(const std::vector<Pose>& path, const FootAr
       // lift-off (the same step of the next cycle; the final pose after the last).
       const Pose touch = lerp(path[i - 1], at, (v + 1) / 4.0);
       const Pose lift = next ? lerp(at, *next, v / 4.0) : at;
+      const Pose swing_from = lerp(path[i - 1], at, v / 4.0);
       const bool can_stay = within_reach(l, cur, touch) && within_reach(l, cur, lift) &&
-                            terrain_.cost(cur.x(), cur.y()) < p_.terrain_threshold;
+                            terrain_.cost(cur.x(), cur.y()) < p_.terrain_threshold &&
+                            (!trunk_ || (stance_shin_clear(l, r.feet[idx(l)], touch, r.feet) &&
+                                         stance_shin_clear(l, r.feet[idx(l)], lift, r.feet)));
       // A leg near its stance spot does not step (authors' remove_footholds).
       if ((cur - target).norm() < p_.min_step && can_stay) continue;
       Candidate best;
       best.score = std::numeric_limits<double>::infinity();
       bool found = false;
-      int rejected[5] = {0, 0, 0, 0, 0};
+      int rejected[6] = {0, 0, 0, 0, 0, 0};
       int searched = 0;
       // The region around the stance spot of this pose; if it holds no valid cell, the regions
       // of the next and the previous pose (a step one action longer or shorter), then the body
@@ -175,7 +233,7 @@ FootholdResult FootholdPlanner::plan(const std::vector<Pose>& path, const FootAr
           // On the terrain grid: the foothold is a cell centre, its cost the grid's own value.
           Vec2 w(centre.x() + c * o.x() - s * o.y(), centre.y() + s * o.x() + c * o.y());
           w = Vec2(std::round(w.x() / snap) * snap, std::round(w.y() / snap) * snap);
-          const Candidate cand = evaluate(l, w, target, touch, lift, r.feet, n);
+          const Candidate cand = evaluate(l, w, target, touch, lift, r.feet, n, &swing_from);
           ++rejected[static_cast<int>(cand.reject)];
           ++searched;
           if (cand.reject == Reject::kNone && cand.score < best.score) {
@@ -205,17 +263,19 @@ FootholdResult FootholdPlanner::plan(const std::vector<Pose>& path, const FootAr
         ++r.held;
         continue;
       }
-      char buf[320];
+      char buf[400];
       std::snprintf(buf, sizeof buf,
                     "no valid foothold for %s around (%.2f, %.2f) at body pose %d of %d: of %d "
                     "cells (its region, the next and previous poses' and the search window) %d "
                     "at or next to cost >= %.2f, %d fail the shin check, %d out of reach, %d "
-                    "leave the next support triangle too small",
+                    "leave the next support triangle too small, %d put the shin on the terrain "
+                    "in stance",
                     std::string(foot_name(l)).c_str(), target.x(), target.y(), i, n_path - 1,
                     searched, rejected[static_cast<int>(Reject::kTerrain)], p_.terrain_threshold,
                     rejected[static_cast<int>(Reject::kShin)],
                     rejected[static_cast<int>(Reject::kReach)],
-                    rejected[static_cast<int>(Reject::kTriangle)]);
+                    rejected[static_cast<int>(Reject::kTriangle)],
+                    rejected[static_cast<int>(Reject::kStanceShin)]);
       r.complete = false;
       r.reason = buf;
       r.stop_pose = i;

@@ -188,6 +188,11 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.footholds.leg_collision_max = cfg.get_positive(f + "leg_collision_collision");
   p.footholds.leg_workspace = pair(cfg, f + "leg_workspace");
   p.footholds.shin = {cfg.get_positive(f + "shin_length"), cfg.get_positive(f + "shin_step")};
+  p.footholds.shin_clearance = cfg.get_positive(f + "shin_clearance");
+  p.footholds.shin_samples = cfg.get<int>(f + "shin_samples");
+  if (p.footholds.shin_samples < 1)
+    throw_input_error(cfg.file_of(f + "shin_samples"), 0, f + "shin_samples",
+                      "must be at least 1");
 
   const std::string c = "decoupled.com.";
   p.com.body_height = cfg.get_positive(c + "body_height");
@@ -198,6 +203,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.com.verify_dt = cfg.get_positive(c + "verify_dt");
   p.com.weight_acceleration = cfg.get_positive(c + "weight_acceleration");
   p.com.weight_tracking = cfg.get<double>(c + "weight_tracking");
+  p.com.weight_final = cfg.get<double>(c + "weight_final");
   p.com.regularization = cfg.get_positive(c + "regularization");
   p.com.window_phases = std::max(2, cfg.get<int>(c + "window_phases"));
   p.com.commit_phases = std::clamp(cfg.get<int>(c + "commit_phases"), 1, p.com.window_phases);

@@ -9,18 +9,13 @@
 #include "quadstep/core/config.h"
 
 #include "quadstep/plan/motion_plan.h"
-#include "quadstep/plan/reference_source.h"
+#include "quadstep/plan/planner_source.h"
 #include "quadstep/planners/coupled/coupled_planner.h"
 
 namespace quadstep::planners::coupled {
 
 // A committed touch-down (for reports and tests).
-struct Touchdown {
-  double t = 0;
-  Foot foot = Foot::LF;
-  Vec3 pos = Vec3::Zero();
-  double cost = 0;
-};
+using Touchdown = plan::PlannedTouchdown;
 
 // The stall rule (ours, issue 22): the horizon gives up when the planned CoM has advanced along
 // the course (start → goal) by less than `min_progress` over the last `window` seconds of
@@ -134,7 +129,7 @@ class RecedingPlanner {
 
 // The closed loop's reference source: samples the committed plan every control tick and plans
 // the next phase as soon as the last committed one starts executing.
-class CoupledReferenceSource final : public plan::ReferenceSource {
+class CoupledReferenceSource final : public plan::PlannerSource {
  public:
   CoupledReferenceSource(const CoupledParams& params, const terrain::TerrainModel& terrain,
                          const PreviewStart& start, const Vec2& goal,
@@ -142,6 +137,17 @@ class CoupledReferenceSource final : public plan::ReferenceSource {
   void reference(const RobotState& state, plan::Reference& ref) override;
   bool finished(double t) const override;
   const RecedingPlanner& planner() const { return planner_; }
+  // plan::PlannerSource: the horizon's reports (each cycle replans from the latest map, so a map
+  // change needs nothing more).
+  const char* name() const override { return "coupled"; }
+  bool reached_goal() const override { return planner_.reached_goal(); }
+  const std::string& stop_reason() const override { return planner_.stop_reason(); }
+  const std::vector<double>& planning_seconds() const override {
+    return planner_.cycle_seconds();
+  }
+  const std::vector<plan::PlannedTouchdown>& planned_touchdowns() const override {
+    return planner_.touchdowns();
+  }
 
  private:
   RecedingPlanner planner_;

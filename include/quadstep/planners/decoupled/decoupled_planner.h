@@ -14,7 +14,7 @@
 
 #include "quadstep/optim/ara_star.h"
 #include "quadstep/plan/motion_plan.h"
-#include "quadstep/plan/reference_source.h"
+#include "quadstep/plan/planner_source.h"
 #include "quadstep/planners/decoupled/body_lattice.h"
 #include "quadstep/planners/decoupled/com_motion.h"
 #include "quadstep/planners/decoupled/footholds.h"
@@ -105,11 +105,13 @@ struct ReplanEvent {
 
 // The closed loop's reference source: plans the whole course at the start and samples it every
 // control tick; replans from the current reference state at the start of a four-leg phase (all
-// feet down) when the touch-down that began it landed farther than replan_foothold_error from
-// its planned foothold (measured with `feet`, the robot's foot positions from its state; none:
-// no such check), or when map_changed() found a planned foothold ahead at or above the terrain
-// threshold.
-class DecoupledReferenceSource final : public plan::ReferenceSource {
+// feet down) when
+// - the touch-down that began it landed farther than replan_foothold_error from its planned
+//   foothold (measured with `feet`, the robot's foot positions from its state; none: no check),
+// - map_changed() found a planned foothold ahead unknown or at or above the terrain threshold,
+// - or, with a plan that stops short of the goal (its footholds ran into ground the map does not
+//   know yet), the map changed at all: the sensed map grows as the robot walks.
+class DecoupledReferenceSource final : public plan::PlannerSource {
  public:
   using FeetFn = std::function<FootArray<Vec3>(const RobotState&)>;
   DecoupledReferenceSource(const DecoupledParams& params, const terrain::TerrainModel& terrain,
@@ -117,7 +119,16 @@ class DecoupledReferenceSource final : public plan::ReferenceSource {
   void reference(const RobotState& state, plan::Reference& ref) override;
   bool finished(double t) const override;
   // The map under the plan changed (the loop calls it after a map update).
-  void map_changed();
+  void map_changed() override;
+
+  // plan::PlannerSource.
+  const char* name() const override { return "decoupled"; }
+  bool reached_goal() const override { return reached_; }
+  const std::string& stop_reason() const override { return stop_reason_; }
+  const std::vector<double>& planning_seconds() const override { return seconds_; }
+  const std::vector<plan::PlannedTouchdown>& planned_touchdowns() const override {
+    return touchdowns_;
+  }
 
   const plan::MotionPlan& plan() const { return plan_; }
   const DecoupledResult& first_result() const { return first_; }
@@ -127,6 +138,8 @@ class DecoupledReferenceSource final : public plan::ReferenceSource {
  private:
   void replan(const RobotState& state, int phase, const FootArray<Vec3>& feet,
               const std::string& why);
+  // Takes `r` as the plan from time t on: its touch-downs after t replace the old ones.
+  void adopt(const DecoupledResult& r, double t);
 
   DecoupledPlanner planner_;
   const terrain::TerrainModel& terrain_;
@@ -136,6 +149,10 @@ class DecoupledReferenceSource final : public plan::ReferenceSource {
   DecoupledResult first_;
   int checked_phase_ = 0;  // four-leg phases up to this one have had their touch-down checked
   bool map_dirty_ = false;
+  bool reached_ = false;
+  std::string stop_reason_;
+  std::vector<double> seconds_;
+  std::vector<plan::PlannedTouchdown> touchdowns_;
   std::vector<ReplanEvent> replans_;
 };
 

@@ -11,6 +11,7 @@
 // cost counted); then the foot stays where it is if it can; otherwise the sequence stops there with
 // the reason — a foot is never put on a cell at or above the terrain threshold (the authors fell
 // back to the nominal stance position).
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -52,7 +53,7 @@ class FootholdPlanner {
   FootholdResult plan(const std::vector<Pose>& path, const FootArray<Vec3>& feet, int first);
 
   // Why a candidate cell is rejected (the hard checks), for reports and tests.
-  enum class Reject { kNone, kTerrain, kShin, kReach, kTriangle };
+  enum class Reject { kNone, kTerrain, kShin, kReach, kTriangle, kStanceShin };
   struct Candidate {
     Vec2 xy = Vec2::Zero();
     double cost = 1.0, score = 0.0;
@@ -62,10 +63,22 @@ class FootholdPlanner {
   // touch-down and at `lift` at the leg's next lift-off, with the other feet `feet` and the
   // next leg to swing `n`.
   Candidate evaluate(Foot l, const Vec2& xy, const Vec2& target, const Pose& touch,
-                     const Pose& lift, const FootArray<Vec3>& feet, Foot n);
+                     const Pose& lift, const FootArray<Vec3>& feet, Foot n,
+                     const Pose* swing_from = nullptr);
   // Inradius of the triangle of three points.
   static double inradius(const Vec2& a, const Vec2& b, const Vec2& c);
   Vec2 stance_spot(const Pose& pose, Foot l) const;
+  // The trunk model for the stance shin check (the preview model's hips, knees and support-plane
+  // rule) and the CoM in the base frame; without it the check is off.
+  void set_trunk(const preview::PreviewParams* trunk, const Vec2& com_offset) {
+    trunk_ = trunk;
+    com_offset_ = com_offset;
+  }
+  // Leg l's shin with its foot at `foot` (sphere centre) and the body at `body`, the other feet
+  // at `feet`: clear of the terrain by shin_clearance at shin_samples points.
+  // `ground` (NaN: the foot's own) is the ground the foot stands or comes down on.
+  bool stance_shin_clear(Foot l, const Vec3& foot, const Pose& body, const FootArray<Vec3>& feet,
+                         double ground = std::numeric_limits<double>::quiet_NaN());
 
  private:
   bool within_reach(Foot l, const Vec2& xy, const Pose& pose) const;
@@ -79,6 +92,8 @@ class FootholdPlanner {
   // search window (the last fallback).
   FootArray<std::vector<Vec2>> region_, window_;
   double half_diagonal_ = 0.1;
+  const preview::PreviewParams* trunk_ = nullptr;
+  Vec2 com_offset_ = Vec2::Zero();
 };
 
 }  // namespace quadstep::planners::decoupled

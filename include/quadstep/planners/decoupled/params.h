@@ -66,6 +66,11 @@ struct FootholdParams {
   double leg_collision_clearance = 0.04, leg_collision_max = 0.2;
   Vec2 leg_workspace{0.15, 0.125};
   ShinCheck shin{0.15, 0.06};
+  // The shin in stance (ours): at the body's poses at touch-down and at the next lift-off, the
+  // shin (foot → knee, the knee from the trunk on the support plane) stays `shin_clearance`
+  // above the terrain at `shin_samples` points.
+  double shin_clearance = 0.03;
+  int shin_samples = 8;
 };
 
 struct ComParams {
@@ -76,6 +81,7 @@ struct ComParams {
   double extra_margin = 0.003;
   double verify_dt = 0.002;
   double weight_acceleration = 1.0, weight_tracking = 1.0, regularization = 1e-9;
+  double weight_final = 1000.0;  // tracking of the goal at the plan's last instant, 1/m²
   int window_phases = 8, commit_phases = 4;
   double retry_stretch = 1.5;
   int max_retries = 2;
