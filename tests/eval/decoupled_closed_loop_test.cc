@@ -6,8 +6,6 @@
 // On the exact map a decoupled run has no random stream (ARA* and the QPs are deterministic, the
 // exact terrain has no noise): one run per course is the whole distribution. On the sensed map
 // the depth noise's seed (mapping.sensor.seed) varies, so the run is held to a rate over seeds.
-// Not here: the pallet and the stairs, where a front shin still touches the edge stepping down
-// (docs/decoupled-planner.md, issue 23).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -26,10 +24,15 @@ eval::BenchCourse bench_course(const std::string& terrain) {
   return {};
 }
 
-eval::CourseRun run_decoupled(const std::string& terrain, const std::string& map, int seed) {
+eval::CourseRun run_decoupled(const std::string& terrain, const std::string& map, int seed,
+                              bool terrain_goal = false) {
   Config cfg = Config::load_default();
   cfg.set("mapping.sensor.seed=" + std::to_string(seed));
-  const eval::BenchCourse c = bench_course(terrain);
+  eval::BenchCourse c = bench_course(terrain);
+  if (terrain_goal) {
+    c.goal.reset();  // the terrain's own goal (the stairs: up and down again)
+    c.duration *= 2.0;
+  }
   eval::ScenarioOptions o;
   o.terrain = c.terrain;
   o.duration = c.duration + 20.0;  // the decoupled crawl is slower (about 5 cm/s)
@@ -69,6 +72,21 @@ TEST(DecoupledClosedLoop, CrossesTheTwentyFiveCentimetreGap) {
 
 TEST(DecoupledClosedLoop, CrossesTheSteppingStones) {
   expect_crossed(run_decoupled("stepping_stones", "exact", 1), "stepping_stones");
+}
+
+// Onto the pallet and down again: the shins clear its edges (the stance and late-swing shin
+// checks of the foothold stage; without them a hind shin hit the near edge, a front one the far).
+TEST(DecoupledClosedLoop, CrossesThePallet) {
+  expect_crossed(run_decoupled("pallet", "exact", 1), "pallet");
+}
+
+// Up the stairs to bench.yaml's goal on the top, and the whole stairs terrain, up and down.
+TEST(DecoupledClosedLoop, ClimbsTheStairs) {
+  expect_crossed(run_decoupled("stairs", "exact", 1), "stairs up");
+}
+
+TEST(DecoupledClosedLoop, ClimbsTheStairsUpAndDown) {
+  expect_crossed(run_decoupled("stairs", "exact", 1, true), "stairs up and down");
 }
 
 // The sensed map: planned on the map of the standing start's scans, replanned as the map grows.

@@ -67,6 +67,7 @@ class PlanningMap final : public terrain::TerrainModel {
     return map_.cost(x, y);
   }
   bool known(double x, double y) const override { return map_.known(x, y); }
+  bool unknown_may_be_ground() const override { return true; }
   const TerrainMap& map() const { return map_; }
 
  private:

@@ -21,6 +21,10 @@ class TerrainModel {
   virtual double cost(double x, double y) const = 0;
   // Whether (x, y) has been observed (always true inside the exact terrain's extent).
   virtual bool known(double x, double y) const = 0;
+  // Whether an unknown cell may be ground not seen yet (a sensed map, which grows as the robot
+  // walks) rather than no ground at all (the exact terrain outside its extent). A planner may
+  // route through the first and must not through the second.
+  virtual bool unknown_may_be_ground() const { return false; }
 
   // Distance (m) from (x, y) to the nearest point whose cost is at most `limit`, searched along
   // the 8 axis and diagonal directions at the radii step, 2·step, ... (a running sum) up to

@@ -96,7 +96,8 @@ double TerrainRaster::mean_cost() {
 // ---------------------------------------------------------------- lattice
 
 BodyLattice::BodyLattice(const LatticeParams& params, const terrain::TerrainModel& terrain)
-    : p_(params), raster_(terrain, params.raster_resolution) {
+    : p_(params), raster_(terrain, params.raster_resolution),
+      unseen_ground_(terrain.unknown_may_be_ground()) {
   n_yaw_ = std::max(1, static_cast<int>(std::lround(2.0 * std::numbers::pi / p_.resolution_yaw)));
   // Admissible slopes: every edge costs at least its primitive's cost, and moves the body by its
   // lattice step (never longer than the primitive, lattice_step) and turns it by its rounded yaw
@@ -214,10 +215,11 @@ BodyLattice::LegWindow BodyLattice::leg_window(bool left, const Vec2& foot, doub
     const TerrainRaster::Sample t =
         raster_.at(f.x() + c * o.x() - s * o.y(), f.y() + s * o.x() + c * o.y());
     window_cost_[i] = t.known ? t.cost : p_.unknown_cost;
-    // A foothold may be there: a cheap known cell, or an unknown one (the sensed map's ground not
+    // A foothold may be there: a cheap known cell, or on a sensed map an unknown one (ground not
     // seen yet, priced at unknown_cost above; counting it as no foothold put +10 on every leg
-    // beyond the sensor's reach and the search on the sensed stones ran out of its budget).
-    footholds += !t.known || t.cost < p_.foothold_threshold;
+    // beyond the sensor's reach and the search on the sensed stones ran out of its budget). The
+    // exact terrain's unknown is outside its extent: no ground.
+    footholds += t.known ? t.cost < p_.foothold_threshold : unseen_ground_;
     order_[i] = i;
   }
   const int kk = std::min(p_.cheapest, n);

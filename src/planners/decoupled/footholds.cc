@@ -130,14 +130,34 @@ FootholdPlanner::Candidate FootholdPlanner::evaluate(Foot l, const Vec2& xy, con
   // The shin over the stance: at touch-down and at the next lift-off.
   if (trunk_) {
     const Vec3 foot(xy.x(), xy.y(), terrain_.height(xy.x(), xy.y()) + foot_radius_);
-    if (!stance_shin_clear(l, foot, touch, feet) || !stance_shin_clear(l, foot, lift, feet)) {
+    // At the next lift-off the other legs will have stepped on: their feet at that pose's
+    // stance spots (on the terrain there), which tilt the support plane and so the trunk (a
+    // front foot stepping down pitches the trunk down onto the other front shin: pallet).
+    FootArray<Vec3> later = feet;
+    for (Foot m : kFeet) {
+      if (m == l) continue;
+      const Vec2 spot = stance_spot(lift, m);
+      const TerrainRaster::Sample t = raster_.at(spot.x(), spot.y());
+      if (t.known) later[idx(m)] = Vec3(spot.x(), spot.y(), t.height + foot_radius_);
+    }
+    // Between the two the trunk is anywhere on the way and the plane tilts when the other legs
+    // step, so the later feet are checked with the body at touch-down, half way and at lift-off.
+    if (!stance_shin_clear(l, foot, touch, feet) || !stance_shin_clear(l, foot, touch, later) ||
+        !stance_shin_clear(l, foot, lerp(touch, lift, 0.5), later) ||
+        !stance_shin_clear(l, foot, lift, later)) {
       c.reject = Reject::kStanceShin;
       return c;
     }
     // And late in the swing, the foot coming down onto it (over an edge it steps down from or
     // up to), on plan::SwingTrajectory's path with the trunk between its lift-off and
-    // touch-down poses.
+    // touch-down poses; and on it with the trunk still at the lift-off pose (the CoM QP may keep
+    // the CoM back in the support triangle until the touch-down: measured on the pallet, the
+    // CoM 6 cm behind the touch-down pose's, a front shin on the edge behind the foot).
     if (swing_from) {
+      if (!stance_shin_clear(l, foot, *swing_from, feet)) {
+        c.reject = Reject::kStanceShin;
+        return c;
+      }
       const Vec3 from = feet[idx(l)];
       const plan::SwingTrajectory path(from, foot, 1.0,
                                        preview::swing_step_height(*trunk_, terrain_, from, foot));

@@ -177,6 +177,7 @@ class BodyLattice final : public optim::SearchProblem {
 
   LatticeParams p_;
   TerrainRaster raster_;
+  bool unseen_ground_ = false;  // terrain.unknown_may_be_ground()
   std::vector<Step> steps_;  // [yaw index × primitive]
   int n_yaw_ = 400;
   double c_xy_ = 0.0, c_yaw_ = 0.0;
