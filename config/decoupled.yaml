@@ -242,3 +242,8 @@ replan:
   # the foothold margin above), or when a planned foothold's cost rises to the terrain threshold
   # in the map.
   foothold_error: 0.04
+  # A plan that stops short of the goal (its footholds ran into ground the sensed map has not
+  # seen) is extended from the map as it has grown once only this many of its swings are left
+  # (ours: one crawl cycle). Replanning at every map change instead made a new body path every
+  # phase on the sensed stepping stones, and the robot stepped about its start for 30 s.
+  frontier_steps: 4

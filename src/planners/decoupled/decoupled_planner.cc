@@ -136,7 +136,7 @@ const DecoupledResult& DecoupledPlanner::plan(const DecoupledStart& start, const
   // Launch: four feet down, the CoP moves from under the CoM into the first swing's triangle.
   {
     ComPhase ph;
-    ph.duration = p_.timing.launch;
+    ph.duration = start.first_phase > 0.0 ? start.first_phase : p_.timing.launch;
     ph.feet = xy(feet);
     ph.ref_start = ph.ref_end = ref;
     phases.push_back(ph);
@@ -296,6 +296,7 @@ void DecoupledReferenceSource::replan(const RobotState& state, int phase,
   s.com_acc = now.com_acc;
   s.rpy = now.base_rpy;
   s.feet = feet;
+  s.first_phase = planner_.params().timing.four_leg;
   // The crawl goes on with the next planned swing's leg.
   const auto& order = planner_.params().footholds.order;
   s.next = 0;
@@ -344,9 +345,16 @@ void DecoupledReferenceSource::reference(const RobotState& state, plan::Referenc
         }
     }
     if (why.empty() && map_dirty_ && !reached_) {
-      // A plan short of the goal: the map has grown, plan on from here.
-      map_dirty_ = false;
-      why = "the map grew: planning on towards the goal";
+      // A plan short of the goal (its footholds ran into ground not seen yet): once its last
+      // frontier_steps swings are all that is left, the map has grown; plan on from here.
+      // (Replanning at every map change instead made a new body path every phase on the
+      // sensed stepping stones, and the robot stepped about the start for 30 s.)
+      int left = 0;
+      for (int k = i; k < plan_.num_phases(); ++k) left += plan_.phase(k).num_stance() == 3;
+      if (left <= planner_.params().replan_frontier_steps) {
+        map_dirty_ = false;
+        why = "the map grew: planning on towards the goal";
+      }
     }
     if (why.empty() && map_dirty_) {
       map_dirty_ = false;

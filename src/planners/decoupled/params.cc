@@ -226,6 +226,10 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.com.gravity = p.preview.gravity;
 
   p.replan_foothold_error = cfg.get_positive("decoupled.replan.foothold_error");
+  p.replan_frontier_steps = cfg.get<int>("decoupled.replan.frontier_steps");
+  if (p.replan_frontier_steps < 1)
+    throw_input_error(cfg.file_of("decoupled.replan.frontier_steps"), 0,
+                      "decoupled.replan.frontier_steps", "must be at least 1");
   return p;
 }
 

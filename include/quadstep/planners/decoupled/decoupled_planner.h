@@ -30,6 +30,9 @@ struct DecoupledStart {
   Vec3 rpy = Vec3::Zero();
   FootArray<Vec3> feet{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   int next = 0;
+  // Duration of the first four-leg phase, s (< 0: timing.launch, a start from rest). A replan
+  // continues a walk already under way: one ordinary four-leg phase.
+  double first_phase = -1.0;
   // From the coupled planner's standing start (planners::coupled::preview_start).
   static DecoupledStart from_preview(const preview::PreviewStart& s);
 };

@@ -101,6 +101,7 @@ struct DecoupledParams {
   // to the CoM, hips, leg length), shared with the coupled planner's preview model.
   preview::PreviewParams preview;
   double replan_foothold_error = 0.04;
+  int replan_frontier_steps = 4;  // a plan short of the goal is extended this many steps before its end
 
   // config/decoupled.yaml (+ the robot's kinematic data through coupled.preview's model part;
   // the decoupled keys override body height, margin, step height and clearance).
