@@ -1,11 +1,20 @@
 #include "quadstep/core/config.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "quadstep/core/paths.h"
 
 namespace quadstep {
 namespace {
+
+// A number as the user would write it (no trailing zeros).
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 std::vector<std::string> split_dotted(const std::string& dotted) {
   std::vector<std::string> parts;
@@ -33,6 +42,7 @@ Config Config::load_dir(const std::filesystem::path& dir) {
     try {
       YAML::Node root = YAML::LoadFile(f.string());
       if (!root.IsMap()) throw_input_error(f.string(), 1, "", "top level must be a mapping");
+      reject_duplicate_keys(root, f.string());
       cfg.sections_[section] = root;
       cfg.files_[section] = f.string();
     } catch (const YAML::Exception& e) {
@@ -43,6 +53,42 @@ Config Config::load_dir(const std::filesystem::path& dir) {
 }
 
 Config Config::load_default() { return load_dir(data_path("config")); }
+
+void reject_duplicate_keys(const YAML::Node& node, const std::string& file) {
+  if (node.IsMap()) {
+    std::vector<std::string> keys;
+    for (const auto& kv : node) {
+      const std::string k = kv.first.Scalar();
+      if (std::find(keys.begin(), keys.end(), k) != keys.end())
+        throw_input_error(file, kv.first.Mark().line + 1, k, "appears twice in its mapping");
+      keys.push_back(k);
+      reject_duplicate_keys(kv.second, file);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) reject_duplicate_keys(item, file);
+  }
+}
+
+std::string Config::origin(const std::string& dotted) const {
+  // The override of the key itself or of the nearest parent that was replaced whole.
+  for (std::string k = dotted;;) {
+    const auto it = overrides_.find(k);
+    if (it != overrides_.end()) return it->second;
+    const size_t dot = k.rfind('.');
+    if (dot == std::string::npos) break;
+    k.resize(dot);
+  }
+  return file_of(dotted);
+}
+
+int Config::origin_line(const std::string& dotted) const {
+  if (origin(dotted) != file_of(dotted) || !has(dotted)) return 0;
+  return node(dotted).Mark().line + 1;
+}
+
+void Config::fail(const std::string& dotted, const std::string& problem) const {
+  throw_input_error(origin(dotted), origin_line(dotted), dotted, problem);
+}
 
 std::string Config::file_of(const std::string& dotted) const {
   const auto parts = split_dotted(dotted);
@@ -81,18 +127,37 @@ YAML::Node Config::node(const std::string& dotted) const {
 
 double Config::get_positive(const std::string& dotted) const {
   const double v = get<double>(dotted);
-  if (!(v > 0.0))
-    throw_input_error(file_of(dotted), node(dotted).Mark().line + 1, dotted,
-                      "must be positive, got " + std::to_string(v));
+  if (!(v > 0.0)) fail(dotted, "must be positive, got " + std::to_string(v));
   return v;
+}
+
+double Config::get_in(const std::string& dotted, double lo, double hi) const {
+  const double v = get<double>(dotted);
+  if (!(v >= lo && v <= hi))
+    fail(dotted, "must be in [" + num(lo) + ", " + num(hi) + "], got " + num(v));
+  return v;
+}
+
+long Config::get_int_in(const std::string& dotted, long lo, long hi) const {
+  const YAML::Node n = node(dotted);
+  double d = 0.0;
+  try {
+    d = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(dotted, "has the wrong type");
+  }
+  if (!std::isfinite(d) || d != std::floor(d)) fail(dotted, "must be a whole number");
+  if (!(d >= static_cast<double>(lo) && d <= static_cast<double>(hi)))
+    fail(dotted, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                     num(d));
+  return static_cast<long>(d);
 }
 
 std::vector<double> Config::get_list(const std::string& dotted, size_t expected_size) const {
   const auto v = get<std::vector<double>>(dotted);
   if (v.size() != expected_size)
-    throw_input_error(
-        file_of(dotted), node(dotted).Mark().line + 1, dotted,
-        "needs " + std::to_string(expected_size) + " values, got " + std::to_string(v.size()));
+    fail(dotted,
+         "needs " + std::to_string(expected_size) + " values, got " + std::to_string(v.size()));
   return v;
 }
 
@@ -135,7 +200,9 @@ void Config::set(const std::string& assignment) {
   YAML::Node n;
   n.reset(sections_[parts.front()]);
   for (size_t i = 1; i + 1 < parts.size(); ++i) n.reset(n[parts[i]]);
+  reject_duplicate_keys(parsed, "--set " + assignment);
   n[parts.back()] = parsed;
+  overrides_[key] = "--set " + assignment;
 }
 
 }  // namespace quadstep

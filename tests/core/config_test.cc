@@ -48,6 +48,69 @@ TEST(Config, SetOverridesOnlyExistingKeysWithTheRightKind) {
   EXPECT_THROW(cfg.get_list("wbc.gains.list", 4), InputError);
 }
 
+// The message of the InputError `f` throws ("" if none).
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, NonFiniteNumbersAreRejectedNamingWhereTheyCameFrom) {
+  Config cfg = Config::load_dir(make_config_dir());
+  // From an override: the message names the --set assignment, not the file.
+  cfg.set("wbc.gains.kp=.nan");
+  std::string m = error_of([&] { cfg.get<double>("wbc.gains.kp"); });
+  EXPECT_NE(m.find("--set wbc.gains.kp=.nan"), std::string::npos) << m;
+  EXPECT_NE(m.find("finite"), std::string::npos) << m;
+  EXPECT_EQ(m.find("wbc.yaml"), std::string::npos) << m;
+  cfg.set("wbc.gains.kp=.inf");
+  EXPECT_NE(error_of([&] { cfg.get_positive("wbc.gains.kp"); }).find("finite"), std::string::npos);
+  cfg.set("wbc.gains.list=[1, .nan, 3]");
+  EXPECT_NE(error_of([&] { cfg.get_list("wbc.gains.list", 3); }).find("--set wbc.gains.list"),
+            std::string::npos);
+  // From a file: the file and the line.
+  const auto dir = make_config_dir();
+  std::ofstream(dir / "wbc.yaml") << "gains:\n  kp: .nan\n";
+  const Config from_file = Config::load_dir(dir);
+  m = error_of([&] { from_file.get<double>("wbc.gains.kp"); });
+  EXPECT_NE(m.find("wbc.yaml:2"), std::string::npos) << m;
+}
+
+TEST(Config, BoundedValuesAreCheckedAgainstTheirRange) {
+  Config cfg = Config::load_dir(make_config_dir());
+  EXPECT_EQ(cfg.get_int_in("wbc.gains.kp", 1, 1000), 100);
+  EXPECT_NE(error_of([&] { cfg.get_int_in("wbc.gains.kp", 1, 10); }).find("must be in [1, 10]"),
+            std::string::npos);
+  cfg.set("wbc.gains.kp=2.5");
+  EXPECT_NE(error_of([&] { cfg.get_int_in("wbc.gains.kp", 1, 10); }).find("whole number"),
+            std::string::npos);
+  EXPECT_DOUBLE_EQ(cfg.get_in("wbc.gains.kp", 0.0, 3.0), 2.5);
+  EXPECT_NE(error_of([&] { cfg.get_in("wbc.gains.kp", 3.0, 4.0); }).find("--set wbc.gains.kp=2.5"),
+            std::string::npos);
+}
+
+TEST(Config, ARepeatedKeyIsAnErrorNamingFileAndLine) {
+  const auto dir = make_config_dir();
+  std::ofstream(dir / "wbc.yaml") << "gains:\n  kp: 1\n  kd: 2\n  kp: 3\n";
+  const std::string m = error_of([&] { Config::load_dir(dir); });
+  EXPECT_NE(m.find("wbc.yaml:4"), std::string::npos) << m;
+  EXPECT_NE(m.find("kp"), std::string::npos) << m;
+  EXPECT_NE(m.find("twice"), std::string::npos) << m;
+  // And in an override's value.
+  std::ofstream(dir / "wbc.yaml") << "gains:\n  kp: 1\n  map: {a: 1}\n";
+  Config cfg = Config::load_dir(dir);
+  EXPECT_THROW(cfg.set("wbc.gains.map={a: 1, a: 2}"), InputError);
+}
+
+TEST(Config, TheShippedConfigLoadsWithoutARepeatedKey) {
+  // Loading checks every file for repeated keys (and throws on one).
+  EXPECT_NO_THROW(Config::load_default());
+}
+
 TEST(Math, RpyRoundTrip) {
   const Vec3 rpy(0.1, -0.2, 0.3);
   EXPECT_TRUE(matrix_to_rpy(rpy_to_matrix(rpy)).isApprox(rpy, 1e-12));

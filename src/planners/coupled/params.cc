@@ -39,20 +39,24 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.cost.footprint = cfg.get<double>(c + "terrain_constraint.footprint");
   p.cost.distance_gain = cfg.get<double>(c + "terrain_constraint.distance_gain");
   if (p.cost.distance_gain < 0.0)
-    throw_input_error(cfg.file_of(c + "terrain_constraint.distance_gain"), 0,
-                      c + "terrain_constraint.distance_gain", "must be >= 0");
+    cfg.fail(c + "terrain_constraint.distance_gain", "must be >= 0");
   const std::string s = "coupled.solver.";
-  p.solver.lambda = cfg.get<int>(s + "lambda");
-  p.solver.lambda_retry = cfg.get<int>(s + "lambda_retry");
+  // Population sizes and generation caps: CMA-ES needs a few samples and at least one parent
+  // (μ = ⌊λ·parent_fraction⌋), and the bounds keep a typo from asking for hours or gigabytes
+  // (the authors' λ was 1850).
+  p.solver.lambda = static_cast<int>(cfg.get_int_in(s + "lambda", 4, 10000));
+  p.solver.lambda_retry = static_cast<int>(cfg.get_int_in(s + "lambda_retry", 4, 10000));
   p.solver.parent_fraction = cfg.get_positive(s + "parent_fraction");
   if (p.solver.parent_fraction > 1.0)
-    throw_input_error(cfg.file_of(s + "parent_fraction"), 0, s + "parent_fraction",
+    cfg.fail(s + "parent_fraction",
                       "must be in (0, 1]");
   p.solver.sigma_warm = cfg.get_positive(s + "sigma_warm");
   p.solver.sigma_cold = cfg.get_positive(s + "sigma_cold");
-  p.solver.max_generations = cfg.get<long>(s + "max_generations");
-  p.solver.max_generations_retry = cfg.get<long>(s + "max_generations_retry");
-  p.solver.retry_restarts = cfg.get<int>(s + "retry_restarts");
+  if (std::floor(p.solver.lambda * p.solver.parent_fraction) < 1.0)
+    cfg.fail(s + "parent_fraction", "leaves no parent: lambda x parent_fraction < 1");
+  p.solver.max_generations = cfg.get_int_in(s + "max_generations", 1, 100000);
+  p.solver.max_generations_retry = cfg.get_int_in(s + "max_generations_retry", 1, 100000);
+  p.solver.retry_restarts = static_cast<int>(cfg.get_int_in(s + "retry_restarts", 0, 100));
   p.solver.seed = cfg.get<std::uint64_t>(s + "seed");
   p.solver.min_eigen_gap = cfg.get<long>(s + "min_eigen_gap");
   p.solver.f_tolerance = cfg.get_positive(s + "f_tolerance");
@@ -78,7 +82,7 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.launch_duration = cfg.get_positive(h + "launch_duration");
   p.max_speed_correction = cfg.get<double>(h + "max_speed_correction");
   if (p.max_speed_correction < 0.0 || p.max_speed_correction >= 1.0)
-    throw_input_error(cfg.file_of(h + "max_speed_correction"), 0, h + "max_speed_correction",
+    cfg.fail(h + "max_speed_correction",
                       "must be in [0, 1)");
   return p;
 }

@@ -47,7 +47,7 @@ Vec2 pair(const Config& cfg, const std::string& key) {
 Foot parse_foot(const Config& cfg, const std::string& key, const std::string& name) {
   for (Foot f : kFeet)
     if (foot_name(f) == name) return f;
-  throw_input_error(cfg.file_of(key), 0, key, "'" + name + "' is not one of: lf, rf, lh, rh");
+  cfg.fail(key, "'" + name + "' is not one of: lf, rf, lh, rh");
 }
 
 }  // namespace
@@ -97,7 +97,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
     const double cost = cfg.get_positive(pr + "arcs.cost");
     for (const auto& m : cfg.get<std::vector<std::vector<double>>>(pr + "arcs.moves")) {
       if (m.size() != 3)
-        throw_input_error(cfg.file_of(pr + "arcs.moves"), 0, pr + "arcs.moves",
+        cfg.fail(pr + "arcs.moves",
                           "each move is [dx, dy, dyaw]");
       add_arc(p.lattice.primitives, m[0], m[1], m[2], cost);
     }
@@ -138,7 +138,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   else if (kind == "authors")
     p.lattice.authors_heuristic = true;
   else
-    throw_input_error(cfg.file_of(h + "kind"), 0, h + "kind",
+    cfg.fail(h + "kind",
                       "'" + kind + "' is not one of: admissible, authors");
   p.lattice.authors_xy = cfg.get<double>(h + "authors_xy");
   p.lattice.authors_yaw = cfg.get<double>(h + "authors_yaw");
@@ -158,14 +158,14 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   {
     const auto names = cfg.get<std::vector<std::string>>(f + "order");
     if (names.size() != 4)
-      throw_input_error(cfg.file_of(f + "order"), 0, f + "order", "needs the four feet");
+      cfg.fail(f + "order", "needs the four feet");
     FootArray<bool> seen{false, false, false, false};
     for (int i = 0; i < 4; ++i) {
       p.footholds.order[i] = parse_foot(cfg, f + "order", names[i]);
       seen[idx(p.footholds.order[i])] = true;
     }
     for (bool b : seen)
-      if (!b) throw_input_error(cfg.file_of(f + "order"), 0, f + "order", "names a foot twice");
+      if (!b) cfg.fail(f + "order", "names a foot twice");
   }
   p.footholds.region_x = pair(cfg, f + "region_x");
   p.footholds.region_y = pair(cfg, f + "region_y");
@@ -178,7 +178,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.footholds.stable_inradius = cfg.get_positive(f + "stable_inradius");
   p.footholds.unstable_inradius = cfg.get_positive(f + "unstable_inradius");
   if (!(p.footholds.stable_inradius > p.footholds.unstable_inradius))
-    throw_input_error(cfg.file_of(f + "stable_inradius"), 0, f + "stable_inradius",
+    cfg.fail(f + "stable_inradius",
                       "needs stable > unstable");
   p.footholds.weight_terrain = cfg.get<double>(f + "weight_terrain");
   p.footholds.weight_triangle = cfg.get<double>(f + "weight_triangle");
@@ -191,7 +191,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.footholds.shin_clearance = cfg.get_positive(f + "shin_clearance");
   p.footholds.shin_samples = cfg.get<int>(f + "shin_samples");
   if (p.footholds.shin_samples < 1)
-    throw_input_error(cfg.file_of(f + "shin_samples"), 0, f + "shin_samples",
+    cfg.fail(f + "shin_samples",
                       "must be at least 1");
 
   const std::string c = "decoupled.com.";
@@ -228,8 +228,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.replan_foothold_error = cfg.get_positive("decoupled.replan.foothold_error");
   p.replan_frontier_steps = cfg.get<int>("decoupled.replan.frontier_steps");
   if (p.replan_frontier_steps < 1)
-    throw_input_error(cfg.file_of("decoupled.replan.frontier_steps"), 0,
-                      "decoupled.replan.frontier_steps", "must be at least 1");
+    cfg.fail("decoupled.replan.frontier_steps", "must be at least 1");
   return p;
 }
 

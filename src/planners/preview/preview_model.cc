@@ -70,12 +70,12 @@ PreviewParams PreviewParams::from_config(const Config& cfg, robot::RobotModel& m
   else if (fv == "liftoff")
     p.foothold_variable = FootholdVariable::kLiftoff;
   else
-    throw_input_error(cfg.file_of(s + "foothold_variable"), 0, s + "foothold_variable",
+    cfg.fail(s + "foothold_variable",
                       "'" + fv + "' is not one of: com, liftoff");
   p.step_x = pair("step_x");
   p.step_y = cfg.get_positive(s + "step_y");
   if (!(p.step_x[0] < p.step_x[1]))
-    throw_input_error(cfg.file_of(s + "step_x"), 0, s + "step_x", "needs min < max");
+    cfg.fail(s + "step_x", "needs min < max");
   p.load_transfer = cfg.get_positive(s + "load_transfer");
   p.stability_margin = cfg.get_positive(s + "stability_margin");
   p.step_height = cfg.get_positive(s + "step_height");
