@@ -497,12 +497,14 @@ int bench_families(const Config& cfg, std::vector<std::string> names, const std:
   return crossed_all == total ? 0 : 3;
 }
 
-// The closed-loop suite (config/bench.yaml): every course at every seed, a line per run as it
-// ends, a table per course, and OUT/bench.json. Exit code 0 when every run crossed, 3 otherwise.
+// The closed-loop suite (config/bench.yaml): every course for each planner at every seed, a line
+// per run as it ends, a table per course, OUT/bench.json and OUT/bench.md. Runs in parallel
+// processes (--jobs) or one slice (--shard) through the suite runner `report` uses. Exit code 0
+// when every run crossed, 3 otherwise.
 void add_bench(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "bench",
-      "The closed-loop suite: the coupled planner and the WBC on every course of "
+      "The closed-loop suite: a planner (default coupled) and the WBC on every course of "
       "config/bench.yaml at every solver seed; prints each run and a table, writes bench.json");
   static CommonOptions common;
   static std::string out_dir = "out/bench";
@@ -511,6 +513,9 @@ void add_bench(CLI::App& app) {
   static std::string map = "exact";
   static std::vector<std::string> families;
   static std::string instances = "1..10";
+  static std::string planner = "coupled";
+  static int jobs = default_jobs();
+  static std::string shard_text;
   cmd->add_option("--seeds", seeds,
                   "Solver seeds, e.g. 1,2,3 (default: bench.seeds; with --family "
                   "bench.family_seeds)")
@@ -526,6 +531,11 @@ void add_bench(CLI::App& app) {
                   "Terrain of the planner: exact or sensed (as run --map); with --family also "
                   "exact,sensed (both)")
       ->capture_default_str();
+  cmd->add_option("--planner", planner, "coupled, decoupled or all (both, side by side)")
+      ->capture_default_str();
+  cmd->add_option("--jobs", jobs, "Runs at once, each in its own process (default: the cores)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--shard", shard_text, "Run slice I of N of the suite (round robin), e.g. 2/4");
   cmd->add_option("--out", out_dir, "Output folder for bench.json")->capture_default_str();
   common.add_to(cmd);
   cmd->callback([] {
@@ -535,110 +545,140 @@ void add_bench(CLI::App& app) {
       return;
     }
     // The suite, checked before anything runs.
-    std::vector<eval::BenchCourse> courses;
-    for (const eval::BenchCourse& k : eval::load_bench_courses(cfg))
+    std::vector<eval::SuiteCourse> courses;
+    for (const eval::SuiteCourse& k : eval::load_bench_suite_courses(cfg))
       if (only.empty() || std::find(only.begin(), only.end(), k.terrain) != only.end())
         courses.push_back(k);
     if (courses.empty()) throw_input_error("--course", 0, "", "matches no course of bench.courses");
+    if (map != "exact" && map != "sensed")
+      throw_input_error("--map", 0, "", "'" + map + "' is not exact or sensed");
+    std::vector<std::string> planners;
+    if (planner == "all")
+      planners = {"coupled", "decoupled"};
+    else if (planner == "coupled" || planner == "decoupled")
+      planners = {planner};
+    else
+      throw_input_error("--planner", 0, "", "'" + planner + "' is not coupled, decoupled or all");
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
-    const double margin = cfg.get_positive("bench.goal_margin");
-    const int total = static_cast<int>(courses.size() * seeds.size());
-    std::printf("bench: %zu course(s) x %zu seed(s), map %s\n", courses.size(), seeds.size(),
-                map.c_str());
-    nlohmann::json runs = nlohmann::json::array();
-    int crossed_all = 0, k = 0;
-    std::vector<std::string> table;
-    // bench.md: one row per course, ranges over the seeds (the README's results table).
-    std::string md_rows;
+    const Shard shard = parse_shard(shard_text);
+    const auto runs = shard.select(eval::expand_suite(planners, {map}, courses, seeds));
+    const int total = static_cast<int>(runs.size());
+    std::printf("bench: %zu course(s) x %zu seed(s) x %zu planner(s), map %s%s\n", courses.size(),
+                seeds.size(), planners.size(), map.c_str(),
+                shard.count > 1 ? (", slice " + shard_text).c_str() : "");
+    std::fflush(stdout);
+    SuiteExec ex;
+    ex.jobs = jobs;
+    ex.config_dir = common.config_dir;
+    ex.sets = common.sets;
+    ex.work_dir = std::filesystem::path(out_dir) / "runs";
+    double weight = 0;
+    for (const auto& r : runs) weight += r.course.duration;
+    Progress progress(weight);
+    int k = 0;
+    const auto records = run_suite(runs, cfg, ex, [&](const eval::SuiteRun& r, const nlohmann::json& j) {
+      const bool ok = j.value("crossed", false);
+      std::string what = ok ? "crossed" : "FAILED";
+      if (j.contains("error")) what += " (" + j["error"].get<std::string>() + ")";
+      std::printf(
+          "[%d/%d] %-16s %-9s seed %-3d %s  fell %s, CoM x %.2f of %.2f, %d footholds, max cost "
+          "%.3f, %.3f m/s (steady %.3f), planning median %.0f / max %.0f ms, wall %.1f s; %s\n",
+          ++k, total, r.course.terrain.c_str(), r.planner.c_str(), r.seed, what.c_str(),
+          j.value("fell", false) ? "yes" : "no", j.value("x_end", 0.0), j.value("goal_x", 0.0),
+          j.value("footholds", 0), j.value("max_touchdown_cost", 0.0),
+          j.value("average_speed_mps", 0.0), j.value("steady_speed_mps", 0.0),
+          j.value("plan_median_ms", 0.0), j.value("plan_max_ms", 0.0), j.value("wall_time_s", 0.0),
+          progress.finished(r.course.duration).c_str());
+      std::fflush(stdout);
+    });
+    // The table: a row per course and planner, ranges over the seeds; bench.md as the README's
+    // results table, one table per course with the planners side by side when more than one ran.
     auto range = [](std::vector<double> v, const char* fmt) {
+      if (v.empty()) return std::string("-");
       std::sort(v.begin(), v.end());
       char a[32], b[32];
       std::snprintf(a, sizeof a, fmt, v.front());
       std::snprintf(b, sizeof b, fmt, v.back());
       return std::string(a) == b ? std::string(a) : std::string(a) + "–" + b;
     };
-    for (const eval::BenchCourse& c : courses) {
-      int crossed = 0;
+    struct Row {
+      int crossed = 0, n = 0;
       double worst = 0, plan_max = 0;
       std::vector<double> medians, footholds, speeds;
-      for (int seed : seeds) {
-        Config run_cfg = cfg;
-        run_cfg.set("coupled.solver.seed=" + std::to_string(seed));
-        eval::ScenarioOptions o;
-        o.terrain = c.terrain;
-        o.duration = c.duration;
-        o.goal_x = c.goal;
-        o.log = false;
-        o.map = map;
-        const eval::CourseRun r = eval::run_course(o, run_cfg);
-        const eval::RunMetrics& m = r.result.metrics;
-        const bool ok = r.crossed(margin);
-        crossed += ok;
-        worst = std::max(worst, r.max_touchdown_cost());
-        plan_max = std::max(plan_max, r.plan_max_ms());
-        medians.push_back(r.plan_median_ms());
-        footholds.push_back(static_cast<double>(r.touchdowns.size()));
-        speeds.push_back(m.average_speed);
-        const auto [err_median, err_max] = r.foothold_error();
-        std::printf(
-            "[%d/%d] %-16s seed %-3d %s  fell %s, CoM x %.2f of %.2f, %zu footholds, max cost "
-            "%.3f, %.3f m/s (steady %.3f), planning median %.0f / max %.0f ms, wall %.1f s\n",
-            ++k, total, c.terrain.c_str(), seed, ok ? "crossed" : "FAILED", m.fell ? "yes" : "no",
-            r.x_end, r.goal_x, r.touchdowns.size(), r.max_touchdown_cost(), m.average_speed,
-            r.steady_speed(), r.plan_median_ms(), r.plan_max_ms(), m.wall_time);
-        std::fflush(stdout);
-        runs.push_back({{"terrain", c.terrain},
-                        {"seed", seed},
-                        {"map", map},
-                        {"crossed", ok},
-                        {"fell", m.fell},
-                        {"planner_reached", r.planner_reached},
-                        {"x_end", r.x_end},
-                        {"goal_x", r.goal_x},
-                        {"footholds", r.touchdowns.size()},
-                        {"max_touchdown_cost", r.max_touchdown_cost()},
-                        {"foothold_error_median_m", err_median},
-                        {"foothold_error_max_m", err_max},
-                        {"average_speed_mps", m.average_speed},
-                        {"steady_speed_mps", r.steady_speed()},
-                        {"controller_failures", m.controller_failures},
-                        {"plan_cycles", r.cycle_seconds.size()},
-                        {"plan_median_ms", r.plan_median_ms()},
-                        {"plan_max_ms", r.plan_max_ms()},
-                        {"sim_time_s", m.sim_time},
-                        {"wall_time_s", m.wall_time}});
+    };
+    std::map<std::pair<std::string, std::string>, Row> rows;
+    int crossed_all = 0;
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& j : records) {
+      Row& row = rows[{j.value("course", std::string()), j.value("planner", std::string())}];
+      const bool ok = j.value("crossed", false);
+      ++row.n;
+      row.crossed += ok;
+      crossed_all += ok;
+      if (!j.contains("error")) {
+        row.worst = std::max(row.worst, j.value("max_touchdown_cost", 0.0));
+        row.plan_max = std::max(row.plan_max, j.value("plan_max_ms", 0.0));
+        row.medians.push_back(j.value("plan_median_ms", 0.0));
+        row.footholds.push_back(j.value("footholds", 0.0));
+        row.speeds.push_back(j.value("average_speed_mps", 0.0));
       }
-      crossed_all += crossed;
-      std::sort(medians.begin(), medians.end());
-      char line[256];
-      std::snprintf(line, sizeof line, "%-16s %3d of %-3zu %10.3f %12.0f %12.0f", c.terrain.c_str(),
-                    crossed, seeds.size(), worst, medians[medians.size() / 2], plan_max);
-      table.push_back(line);
+      list.push_back(j);
+    }
+    std::printf("\n%-16s %-9s %-9s %10s %12s %12s\n", "course", "planner", "crossed", "max cost",
+                "plan med ms", "plan max ms");
+    std::string md_rows;
+    for (const auto& c : courses) {
       std::string name = c.terrain;
       std::replace(name.begin(), name.end(), '_', ' ');
       if (c.goal) name += " (to x " + range({*c.goal}, "%.2f") + ")";
-      md_rows += "| " + name + " | " + std::to_string(crossed) + " of " +
-                 std::to_string(seeds.size()) + " | " + range(footholds, "%.0f") + " | " +
-                 range(speeds, "%.3f") + " m/s | " + range(medians, "%.0f") + " / " +
-                 range({plan_max}, "%.0f") + " ms | " + range({worst}, "%.2f") + " |\n";
+      std::string per_course;
+      for (const auto& p : planners) {
+        Row& row = rows[{c.name, p}];
+        auto med = row.medians;
+        std::sort(med.begin(), med.end());
+        std::printf("%-16s %-9s %3d of %-3d %10.3f %12.0f %12.0f\n", c.terrain.c_str(), p.c_str(),
+                    row.crossed, row.n, row.worst, med.empty() ? 0.0 : med[med.size() / 2],
+                    row.plan_max);
+        const std::string cells = std::to_string(row.crossed) + " of " + std::to_string(row.n) +
+                                  " | " + range(row.footholds, "%.0f") + " | " +
+                                  range(row.speeds, "%.3f") + " m/s | " +
+                                  range(row.medians, "%.0f") + " / " +
+                                  range({row.plan_max}, "%.0f") + " ms | " +
+                                  range({row.worst}, "%.2f") + " |\n";
+        if (planners.size() == 1)
+          md_rows += "| " + name + " | " + cells;
+        else
+          per_course += "| " + p + " | " + cells;
+      }
+      if (planners.size() > 1)
+        md_rows += "\n**" + name + "**\n\n| planner | crossed | footholds | average speed | "
+                   "planning per cycle, median / max | highest touch-down |\n"
+                   "|---|---|---|---|---|---|\n" + per_course;
     }
-    std::printf("\n%-16s %-9s %10s %12s %12s\n", "course", "crossed", "max cost", "plan med ms",
-                "plan max ms");
-    for (const auto& l : table) std::printf("%s\n", l.c_str());
     std::printf("\nbench: %d of %d runs crossed\n", crossed_all, total);
     std::filesystem::create_directories(out_dir);
-    const nlohmann::json j = {{"runs", runs}, {"crossed", crossed_all}, {"runs_total", total}};
+    const nlohmann::json j = {
+        {"suite", eval::suite_description(planners, {map}, courses, seeds)},
+        {"shard", shard.count > 1 ? nlohmann::json(shard_text) : nlohmann::json(nullptr)},
+        {"runs", list},
+        {"crossed", crossed_all},
+        {"runs_total", total}};
     write_file_atomic(std::filesystem::path(out_dir) / "bench.json", j.dump(2) + "\n");
-    std::string seed_list;
+    std::string seed_list, planner_list;
     for (int seed : seeds) seed_list += (seed_list.empty() ? "" : ",") + std::to_string(seed);
+    for (const auto& p : planners) planner_list += (planner_list.empty() ? "" : " and ") + p;
+    const std::string head =
+        "`quadstep bench" + std::string(map == "exact" ? "" : " --map " + map) +
+        (planners.size() == 1 && planners[0] == "coupled" ? "" : " --planner " + planner) +
+        " --seeds " + seed_list + "`, " + (map == "exact" ? "exact terrain" : "sensed map") +
+        ", the " + planner_list + " planner" + (planners.size() > 1 ? "s" : "") + ": " +
+        std::to_string(crossed_all) + " of " + std::to_string(total) + " runs crossed.\n";
     const std::string md =
-        "`quadstep bench" + std::string(map == "exact" ? "" : " --map " + map) + " --seeds " +
-        seed_list + "`, " + (map == "exact" ? "exact terrain" : "sensed map") + ": " +
-        std::to_string(crossed_all) + " of " + std::to_string(total) +
-        " runs crossed.\n\n| course, seeds " + seed_list +
-        " | crossed | footholds | average speed | planning per cycle, median / max | highest "
-        "touch-down |\n|---|---|---|---|---|---|\n" +
-        md_rows;
+        planners.size() == 1
+            ? head + "\n| course, seeds " + seed_list +
+                  " | crossed | footholds | average speed | planning per cycle, median / max | "
+                  "highest touch-down |\n|---|---|---|---|---|---|\n" + md_rows
+            : head + md_rows;
     write_file_atomic(std::filesystem::path(out_dir) / "bench.md", md);
     std::printf("wrote %s/bench.json and bench.md\n", out_dir.c_str());
     g_exit_code = crossed_all == total ? 0 : 3;
@@ -654,6 +694,7 @@ void register_commands(CLI::App& app) {
   add_map_command(app);
   add_plan_command(app);
   add_bench(app);
+  add_report_command(app);
 }
 
 int exit_code() { return g_exit_code; }

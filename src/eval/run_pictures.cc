@@ -274,4 +274,30 @@ std::vector<std::filesystem::path> write_run_pictures(const std::filesystem::pat
   return write_run_pictures(dir, csv, terrain, o);
 }
 
+viz::Image course_top_view(const terrain::TerrainSpec& terrain, const std::vector<RunTrace>& runs,
+                           const std::string& title, int max_pixels) {
+  std::vector<Vec2> extent;
+  for (const RunTrace& r : runs) {
+    extent.insert(extent.end(), r.com.begin(), r.com.end());
+    for (const auto& td : r.touchdowns) extent.push_back(td.second);
+  }
+  const Crop crop = crop_terrain(terrain, extent, 0.5);
+  const viz::GridLayer cost{crop.nx, crop.ny, crop.origin, terrain::TerrainSpec::kCostCellSize,
+                            crop.cost};
+  viz::GridImage g(cost, {viz::ColorMap::kGreyCost, 0.0, 1.0}, {title, "cost", max_pixels, 2.0});
+  // Each run in its palette colour: the path over a white halo, its touch-downs by leg marker.
+  std::vector<viz::LegendEntry> legend;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const viz::Color c = viz::palette_color(static_cast<int>(i));
+    g.path(runs[i].com, viz::colors::kWhite, runs[i].crossed ? 4.0 : 2.5);
+    g.path(runs[i].com, c, runs[i].crossed ? 2.0 : 1.0);
+    for (const auto& [foot, p] : runs[i].touchdowns) g.marker(p, c, kLegMarker[idx(foot)], 7.0);
+    legend.push_back({runs[i].label + (runs[i].crossed ? "" : " (failed)"), c});
+  }
+  for (Foot f : kFeet)
+    legend.push_back({upper(foot_name(f)), viz::colors::kGrey, true, kLegMarker[idx(f)]});
+  g.legend(legend);
+  return g.image();
+}
+
 }  // namespace quadstep::eval

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "quadstep/terrain/terrain_spec.h"
+#include "quadstep/viz/image.h"
 
 namespace quadstep::eval {
 
@@ -69,5 +70,19 @@ std::vector<std::filesystem::path> write_run_pictures(const std::filesystem::pat
                                                       const std::string& csv,
                                                       const terrain::TerrainSpec& terrain,
                                                       double torque_limit);
+
+// One run of a course drawn with others on one top view (quadstep report: every seed of a
+// planner): its CoM path and executed touch-downs, and a label for the legend ("seed 3").
+struct RunTrace {
+  std::string label;
+  std::vector<Vec2> com;
+  std::vector<std::pair<Foot, Vec2>> touchdowns;
+  bool crossed = true;
+};
+// The exact terrain cost around every trace (the paper's Fig. 12 grey scale), each run's path and
+// touch-downs in its own colour (the touch-down marker by leg, as top_view.png), a failed run's
+// path dashed-looking thin. `max_pixels`: the longer side of the map.
+viz::Image course_top_view(const terrain::TerrainSpec& terrain, const std::vector<RunTrace>& runs,
+                           const std::string& title, int max_pixels = 900);
 
 }  // namespace quadstep::eval
