@@ -14,6 +14,8 @@ PACKAGES=(
   clang-format
   # python3: scripts/mutation_check.py
   python3
+  # chromium: tests/apps/report_test.cc opens report/index.html in headless Chromium
+  chromium
 )
 
 missing=()

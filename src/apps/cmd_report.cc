@@ -256,7 +256,8 @@ void add_report(CLI::App& app) {
       "Run slice I of N (round robin over the suite) and write its OUT/bench.json only; "
       "build the report from the slices with --merge");
   cmd->add_option("--merge", merge,
-                  "Build the report from these slices' bench.json files instead of running");
+                  "Build the report from these slices' bench.json files instead of running (the "
+                  "suite options are then ignored)");
   cmd->add_flag("--no-keyframes", no_keyframes, "Skip the rendered keyframe strips");
   cmd->add_option("--config", config_dir, "Parameter folder (default: config/ of the data root)");
   cmd->add_option("--set", sets, "Override one parameter: section.key=value (repeatable)");

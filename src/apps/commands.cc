@@ -576,21 +576,23 @@ void add_bench(CLI::App& app) {
     for (const auto& r : runs) weight += r.course.duration;
     Progress progress(weight);
     int k = 0;
-    const auto records = run_suite(runs, cfg, ex, [&](const eval::SuiteRun& r, const nlohmann::json& j) {
-      const bool ok = j.value("crossed", false);
-      std::string what = ok ? "crossed" : "FAILED";
-      if (j.contains("error")) what += " (" + j["error"].get<std::string>() + ")";
-      std::printf(
-          "[%d/%d] %-16s %-9s seed %-3d %s  fell %s, CoM x %.2f of %.2f, %d footholds, max cost "
-          "%.3f, %.3f m/s (steady %.3f), planning median %.0f / max %.0f ms, wall %.1f s; %s\n",
-          ++k, total, r.course.terrain.c_str(), r.planner.c_str(), r.seed, what.c_str(),
-          j.value("fell", false) ? "yes" : "no", j.value("x_end", 0.0), j.value("goal_x", 0.0),
-          j.value("footholds", 0), j.value("max_touchdown_cost", 0.0),
-          j.value("average_speed_mps", 0.0), j.value("steady_speed_mps", 0.0),
-          j.value("plan_median_ms", 0.0), j.value("plan_max_ms", 0.0), j.value("wall_time_s", 0.0),
-          progress.finished(r.course.duration).c_str());
-      std::fflush(stdout);
-    });
+    const auto records =
+        run_suite(runs, cfg, ex, [&](const eval::SuiteRun& r, const nlohmann::json& j) {
+          const bool ok = j.value("crossed", false);
+          std::string what = ok ? "crossed" : "FAILED";
+          if (j.contains("error")) what += " (" + j["error"].get<std::string>() + ")";
+          std::printf(
+              "[%d/%d] %-16s %-9s seed %-3d %s  fell %s, CoM x %.2f of %.2f, %d footholds, max "
+              "cost "
+              "%.3f, %.3f m/s (steady %.3f), planning median %.0f / max %.0f ms, wall %.1f s; %s\n",
+              ++k, total, r.course.terrain.c_str(), r.planner.c_str(), r.seed, what.c_str(),
+              j.value("fell", false) ? "yes" : "no", j.value("x_end", 0.0), j.value("goal_x", 0.0),
+              j.value("footholds", 0), j.value("max_touchdown_cost", 0.0),
+              j.value("average_speed_mps", 0.0), j.value("steady_speed_mps", 0.0),
+              j.value("plan_median_ms", 0.0), j.value("plan_max_ms", 0.0),
+              j.value("wall_time_s", 0.0), progress.finished(r.course.duration).c_str());
+          std::fflush(stdout);
+        });
     // The table: a row per course and planner, ranges over the seeds; bench.md as the README's
     // results table, one table per course with the planners side by side when more than one ran.
     auto range = [](std::vector<double> v, const char* fmt) {
@@ -639,21 +641,22 @@ void add_bench(CLI::App& app) {
         std::printf("%-16s %-9s %3d of %-3d %10.3f %12.0f %12.0f\n", c.terrain.c_str(), p.c_str(),
                     row.crossed, row.n, row.worst, med.empty() ? 0.0 : med[med.size() / 2],
                     row.plan_max);
-        const std::string cells = std::to_string(row.crossed) + " of " + std::to_string(row.n) +
-                                  " | " + range(row.footholds, "%.0f") + " | " +
-                                  range(row.speeds, "%.3f") + " m/s | " +
-                                  range(row.medians, "%.0f") + " / " +
-                                  range({row.plan_max}, "%.0f") + " ms | " +
-                                  range({row.worst}, "%.2f") + " |\n";
+        const std::string cells =
+            std::to_string(row.crossed) + " of " + std::to_string(row.n) + " | " +
+            range(row.footholds, "%.0f") + " | " + range(row.speeds, "%.3f") + " m/s | " +
+            range(row.medians, "%.0f") + " / " + range({row.plan_max}, "%.0f") + " ms | " +
+            range({row.worst}, "%.2f") + " |\n";
         if (planners.size() == 1)
           md_rows += "| " + name + " | " + cells;
         else
           per_course += "| " + p + " | " + cells;
       }
       if (planners.size() > 1)
-        md_rows += "\n**" + name + "**\n\n| planner | crossed | footholds | average speed | "
+        md_rows += "\n**" + name +
+                   "**\n\n| planner | crossed | footholds | average speed | "
                    "planning per cycle, median / max | highest touch-down |\n"
-                   "|---|---|---|---|---|---|\n" + per_course;
+                   "|---|---|---|---|---|---|\n" +
+                   per_course;
     }
     std::printf("\nbench: %d of %d runs crossed\n", crossed_all, total);
     std::filesystem::create_directories(out_dir);
@@ -677,7 +680,8 @@ void add_bench(CLI::App& app) {
         planners.size() == 1
             ? head + "\n| course, seeds " + seed_list +
                   " | crossed | footholds | average speed | planning per cycle, median / max | "
-                  "highest touch-down |\n|---|---|---|---|---|---|\n" + md_rows
+                  "highest touch-down |\n|---|---|---|---|---|---|\n" +
+                  md_rows
             : head + md_rows;
     write_file_atomic(std::filesystem::path(out_dir) / "bench.md", md);
     std::printf("wrote %s/bench.json and bench.md\n", out_dir.c_str());

@@ -265,8 +265,8 @@ std::vector<std::filesystem::path> write_report(const json& bench, const Config&
                       std::to_string(maps.size()) + " map(s) x " + std::to_string(courses.size()) +
                       " course(s) x " + seed_text + "), " + std::to_string(crossed) + " crossed.";
   md += "# quadstep report: the paper's Table II, ours beside it\n\n" + intro + "\n\n";
-  html += "<p><code>" + html_escape(options.command) + "</code>: " +
-          html_escape(intro.substr(options.command.size() + 4)) + "</p>\n";
+  html += "<p><code>" + html_escape(options.command) +
+          "</code>: " + html_escape(intro.substr(options.command.size() + 4)) + "</p>\n";
   // Item 6 of issue 24: a report without the decoupled planner says so.
   if (std::find(planners.begin(), planners.end(), "decoupled") == planners.end()) {
     const std::string note =
