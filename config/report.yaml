@@ -2,14 +2,23 @@
 # each planner on each map at each solver seed, and the report built from the runs (report.md,
 # report/index.html). docs/report.md tells how to read it and how to run it on a cluster.
 
-# Planners of `--planner all`. Ours: the coupled planner alone until the decoupled planner's closed
-# loop lands through eval::run_course (issue 24 item 6); then add decoupled here.
-planners: [coupled]
+# Planners of a report without --planner. Ours: both, side by side, since the decoupled planner's
+# closed loop runs through eval::run_course (main 144b259); with the coupled planner alone the report
+# says so (issue 24 item 6).
+planners: [coupled, decoupled]
 # Maps of the default `--map`. Ours: both, as the issue asks (exact = ground truth, sensed = the
 # terrain map built from the depth sensor while walking).
 maps: [exact, sensed]
 # Solver seeds of the default `--seeds` (coupled.solver.seed). Ours: the issue's 20 seeds.
 seeds: "1..20"
+# What a run's seed is written to: the parameters that draw random numbers, per planner and per
+# map. A planner and map with none (the decoupled planner on the exact terrain: ARA*, the CoM QP
+# and the physics are deterministic) run the first seed only: more seeds would repeat one run and
+# fake a rate. Ours: the CMA-ES seed (config/coupled.yaml solver.seed) and the depth noise seed
+# (config/mapping.yaml sensor.seed), so each seed of the sensed map is a new noise draw too.
+seed_keys:
+  planner: {coupled: [coupled.solver.seed], decoupled: []}
+  map: {exact: [], sensed: [mapping.sensor.seed]}
 # The CoM path kept in each run's record, one point every this many simulated seconds, s. Ours:
 # 10 Hz draws a smooth path at the top view's 2 cm cells and keeps bench.json small.
 path_period: 0.1

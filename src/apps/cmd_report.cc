@@ -313,7 +313,8 @@ void add_report(CLI::App& app) {
       if (std::none_of(courses.begin(), courses.end(), [&](const auto& c) { return c.name == o; }))
         throw_input_error("--courses", 0, "", "'" + o + "' is not a course of report.courses");
     const Shard shard = parse_shard(shard_text);
-    const auto all = eval::expand_suite(planners, maps, courses, seeds);
+    const eval::SeedKeys seed_keys = eval::SeedKeys::load(cfg);
+    const auto all = eval::expand_suite(planners, maps, courses, seeds, &seed_keys);
     const auto runs = shard.select(all);
     std::printf(
         "report: %zu planner(s) x %zu map(s) x %zu course(s) x %zu seed(s) = %zu runs%s, "
@@ -357,7 +358,7 @@ void add_report(CLI::App& app) {
       list.push_back(r);
     }
     const nlohmann::json bench = {
-        {"suite", eval::suite_description(planners, maps, courses, seeds)},
+        {"suite", eval::suite_description(planners, maps, courses, seeds, all.size())},
         {"shard", shard.count > 1 ? nlohmann::json(shard_text) : nlohmann::json(nullptr)},
         {"runs", list},
         {"crossed", crossed},

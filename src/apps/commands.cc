@@ -561,7 +561,8 @@ void add_bench(CLI::App& app) {
       throw_input_error("--planner", 0, "", "'" + planner + "' is not coupled, decoupled or all");
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
     const Shard shard = parse_shard(shard_text);
-    const auto runs = shard.select(eval::expand_suite(planners, {map}, courses, seeds));
+    const auto all = eval::expand_suite(planners, {map}, courses, seeds);
+    const auto runs = shard.select(all);
     const int total = static_cast<int>(runs.size());
     std::printf("bench: %zu course(s) x %zu seed(s) x %zu planner(s), map %s%s\n", courses.size(),
                 seeds.size(), planners.size(), map.c_str(),
@@ -661,7 +662,7 @@ void add_bench(CLI::App& app) {
     std::printf("\nbench: %d of %d runs crossed\n", crossed_all, total);
     std::filesystem::create_directories(out_dir);
     const nlohmann::json j = {
-        {"suite", eval::suite_description(planners, {map}, courses, seeds)},
+        {"suite", eval::suite_description(planners, {map}, courses, seeds, all.size())},
         {"shard", shard.count > 1 ? nlohmann::json(shard_text) : nlohmann::json(nullptr)},
         {"runs", list},
         {"crossed", crossed_all},

@@ -77,7 +77,8 @@ nlohmann::json SuiteRun::to_json() const {
                       {"source", course.source},     {"paper", course.paper},
                       {"duration", course.duration}, {"goal", nullptr}};
   if (course.goal) c["goal"] = *course.goal;
-  return {{"index", index}, {"planner", planner}, {"map", map}, {"course", c}, {"seed", seed}};
+  return {{"index", index}, {"planner", planner}, {"map", map},
+          {"course", c},    {"seed", seed},       {"seed_keys", seed_keys}};
 }
 
 SuiteRun SuiteRun::from_json(const nlohmann::json& j) {
@@ -87,6 +88,7 @@ SuiteRun SuiteRun::from_json(const nlohmann::json& j) {
     r.planner = j.at("planner").get<std::string>();
     r.map = j.at("map").get<std::string>();
     r.seed = j.at("seed").get<int>();
+    r.seed_keys = j.value("seed_keys", r.seed_keys);
     const auto& c = j.at("course");
     r.course.name = c.at("name").get<std::string>();
     r.course.terrain = c.at("terrain").get<std::string>();
@@ -100,23 +102,56 @@ SuiteRun SuiteRun::from_json(const nlohmann::json& j) {
   return r;
 }
 
+SeedKeys SeedKeys::load(const Config& config) {
+  SeedKeys k;
+  for (const char* part : {"planner", "map"}) {
+    const std::string field = std::string("report.seed_keys.") + part;
+    const YAML::Node n = config.node(field);
+    if (!n.IsMap())
+      throw_input_error(config.file_of(field), n.Mark().line + 1, field, "is not a map of lists");
+    auto& out = std::string(part) == "planner" ? k.planner : k.map;
+    for (const auto& e : n) {
+      const std::string name = e.first.as<std::string>();
+      out[name] = config.get<std::vector<std::string>>(field + "." + name);
+      for (const auto& key : out[name])
+        if (!config.has(key))
+          throw_input_error(config.file_of(field), n.Mark().line + 1, field + "." + name,
+                            "names '" + key + "', which is no parameter");
+    }
+  }
+  return k;
+}
+
 std::vector<SuiteRun> expand_suite(const std::vector<std::string>& planners,
                                    const std::vector<std::string>& maps,
                                    const std::vector<SuiteCourse>& courses,
-                                   const std::vector<int>& seeds) {
+                                   const std::vector<int>& seeds, const SeedKeys* seed_keys) {
   std::vector<SuiteRun> runs;
   for (const auto& p : planners)
-    for (const auto& m : maps)
+    for (const auto& m : maps) {
+      std::vector<std::string> keys = {"coupled.solver.seed"};
+      if (seed_keys) {
+        keys.clear();
+        for (const auto* part : {&seed_keys->planner, &seed_keys->map}) {
+          const std::string& name = part == &seed_keys->planner ? p : m;
+          if (const auto it = part->find(name); it != part->end())
+            keys.insert(keys.end(), it->second.begin(), it->second.end());
+        }
+      }
+      const std::size_t n =
+          seed_keys && keys.empty() ? std::min<std::size_t>(1, seeds.size()) : seeds.size();
       for (const auto& c : courses)
-        for (int s : seeds) {
+        for (std::size_t i = 0; i < n; ++i) {
           SuiteRun r;
           r.index = runs.size();
           r.planner = p;
           r.map = m;
           r.course = c;
-          r.seed = s;
+          r.seed = seeds[i];
+          r.seed_keys = keys;
           runs.push_back(r);
         }
+    }
   return runs;
 }
 
@@ -142,7 +177,8 @@ nlohmann::json record_head(const SuiteRun& run) {
           {"planner", run.planner},
           {"map", run.map},
           {"seed", run.seed},
-          {"duration_s", run.course.duration}};
+          {"duration_s", run.course.duration},
+          {"seed_keys", run.seed_keys}};
 }
 
 // The CoM path, one point every `period` s, and `count` poses evenly spread over the log: base
@@ -195,7 +231,7 @@ nlohmann::json failed_record(const SuiteRun& run, const std::string& why) {
 nlohmann::json run_record(const SuiteRun& run, const Config& config, const RecordOptions& options) {
   try {
     Config cfg = config;
-    cfg.set("coupled.solver.seed=" + std::to_string(run.seed));
+    for (const auto& key : run.seed_keys) cfg.set(key + "=" + std::to_string(run.seed));
     ScenarioOptions o;
     o.terrain = run.course.terrain;
     o.duration = run.course.duration;
@@ -245,8 +281,7 @@ nlohmann::json run_record(const SuiteRun& run, const Config& config, const Recor
     // A run that was asked for one planner and ran another has not measured the one asked for.
     if (m.planner != run.planner) {
       rec["crossed"] = false;
-      rec["error"] = "asked for the " + run.planner + " planner, ran the " + m.planner +
-                     " planner (eval::run_course does not run it yet)";
+      rec["error"] = "asked for the " + run.planner + " planner, ran the " + m.planner + " planner";
     }
     return rec;
   } catch (const std::exception& e) {
@@ -284,7 +319,7 @@ Interval wilson_interval(int k, int n, double z) {
 nlohmann::json suite_description(const std::vector<std::string>& planners,
                                  const std::vector<std::string>& maps,
                                  const std::vector<SuiteCourse>& courses,
-                                 const std::vector<int>& seeds) {
+                                 const std::vector<int>& seeds, std::size_t runs_total) {
   nlohmann::json cs = nlohmann::json::array();
   for (const SuiteCourse& c : courses) {
     SuiteRun r;
@@ -295,7 +330,7 @@ nlohmann::json suite_description(const std::vector<std::string>& planners,
           {"maps", maps},
           {"courses", cs},
           {"seeds", seeds},
-          {"runs_total", planners.size() * maps.size() * courses.size() * seeds.size()}};
+          {"runs_total", runs_total}};
 }
 
 nlohmann::json merge_slices(const std::vector<std::filesystem::path>& files) {

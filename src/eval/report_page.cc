@@ -270,11 +270,24 @@ std::vector<std::filesystem::path> write_report(const json& bench, const Config&
   // Item 6 of issue 24: a report without the decoupled planner says so.
   if (std::find(planners.begin(), planners.end(), "decoupled") == planners.end()) {
     const std::string note =
-        "The coupled planner alone: the decoupled planner's column comes with its closed loop "
-        "(config/report.yaml report.planners; `--planner all` or `--planner decoupled` runs it).";
+        "The coupled planner alone: the decoupled planner's column is not in this report "
+        "(config/report.yaml report.planners; `--planner all` runs both).";
     md += "> " + note + "\n\n";
     html += "<p class=\"note\">" + html_escape(note) + "</p>\n";
   }
+  // A planner and map whose runs draw no random number ran one seed (report.seed_keys).
+  for (const auto& p : planners)
+    for (const auto& map : maps) {
+      std::size_t most = 0;
+      for (const json& c : courses) most = std::max(most, cells[c.at("name")][p][map].runs.size());
+      if (seeds.size() > 1 && most == 1) {
+        const std::string note = "The " + p + " planner on the " + map +
+                                 " map draws no random number: one run per course, not one per "
+                                 "seed (config/report.yaml report.seed_keys).";
+        md += "> " + note + "\n\n";
+        html += "<p class=\"note\">" + html_escape(note) + "</p>\n";
+      }
+    }
   const std::string paper_source = cfg.get<std::string>("paper_table2.source");
   const std::string basis =
       "Figures: the median over the crossed runs (range in the detailed table); success: "

@@ -79,8 +79,8 @@ bool chromium(const std::string& args, std::string* out = nullptr) {
 
 // The report of two courses × both planners × one seed opens in headless Chromium: the screenshot
 // is a picture (not one flat colour) and the page's Table II holds one row per course and planner.
-// The decoupled runs are there whatever they do: until eval::run_course runs that planner they are
-// failed rows ("ran the coupled planner"), never missing ones.
+// The decoupled runs are there whatever they do: a run that fails or throws is a failed row,
+// never a missing one.
 TEST(Report, OpensInHeadlessChromiumWithARowPerCourseAndPlanner) {
   const auto out = temp_dir("page");
   const Result r =
@@ -125,12 +125,14 @@ TEST(Report, OpensInHeadlessChromiumWithARowPerCourseAndPlanner) {
   for (const auto& j : bench["runs"]) EXPECT_TRUE(j.contains("crossed")) << j.dump();
 }
 
-// The same suite (one course, two seeds) serially in one process, as two parallel processes and
-// as two slices merged: the same records, times aside.
+// The same suite (one course, both planners: the coupled one at two seeds, the decoupled one at
+// one, since it draws no random number on the exact map) serially in one process, as two
+// parallel processes and as two slices merged: the same records, times aside.
 TEST(Report, SerialParallelAndMergedShardsGiveTheSameFigures) {
   const auto d = temp_dir("det");
   const std::string suite =
-      " --seeds 1,2 --map exact --no-keyframes --courses flat_a" + kCourses + " --out ";
+      " --planner all --seeds 1,2 --map exact --no-keyframes --courses flat_a" + kCourses +
+      " --out ";
   ASSERT_EQ(run("report --jobs 1" + suite + (d / "serial").string()).code, 0);
   ASSERT_EQ(run("report --jobs 2" + suite + (d / "parallel").string()).code, 0);
   for (const char* s : {"1/2", "2/2"}) {
@@ -146,7 +148,8 @@ TEST(Report, SerialParallelAndMergedShardsGiveTheSameFigures) {
   ASSERT_EQ(m.code, 0) << m.out;
   EXPECT_TRUE(std::filesystem::exists(d / "merged" / "report" / "index.html"));
   const auto serial = nlohmann::json::parse(slurp(d / "serial" / "bench.json"));
-  ASSERT_EQ(serial["runs"].size(), 2u);
+  ASSERT_EQ(serial["runs"].size(), 3u);
+  EXPECT_EQ(serial["runs"][2]["planner"], "decoupled");
   EXPECT_GT(serial["runs"][0]["touchdowns"].size(), 3u);
   EXPECT_GT(serial["runs"][0]["com_path"].size(), 10u);
   const auto expect = figures(serial["runs"]);

@@ -7,6 +7,7 @@
 // layer runs the records in parallel processes or slices (--jobs, --shard) and merges them.
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -38,17 +39,27 @@ struct SuiteRun {
   std::string planner = "coupled", map = "exact";
   SuiteCourse course;
   int seed = 1;
+  // The parameters the seed is written to (e.g. coupled.solver.seed, mapping.sensor.seed).
+  std::vector<std::string> seed_keys = {"coupled.solver.seed"};
   // "course planner map seed N", for progress lines.
   std::string label() const;
   nlohmann::json to_json() const;
   // Throws InputError on a malformed description.
   static SuiteRun from_json(const nlohmann::json& j);
 };
-// Every combination, in index order.
+// Every combination, in index order. Without `seed_keys` every run writes its seed to
+// coupled.solver.seed (`quadstep bench`). With it (`quadstep report`, config/report.yaml
+// report.seed_keys): the keys of the planner and of the map; a planner and map with none draw no
+// random number, so they run the first seed only (more seeds would repeat one run and fake a rate).
+struct SeedKeys {
+  std::map<std::string, std::vector<std::string>> planner, map;
+  static SeedKeys load(const Config& config);  // report.seed_keys
+};
 std::vector<SuiteRun> expand_suite(const std::vector<std::string>& planners,
                                    const std::vector<std::string>& maps,
                                    const std::vector<SuiteCourse>& courses,
-                                   const std::vector<int>& seeds);
+                                   const std::vector<int>& seeds,
+                                   const SeedKeys* seed_keys = nullptr);
 
 // What a record holds beyond the figures: `detail` adds the CoM path (one point every
 // `path_period` s), the executed touch-downs, every planning cycle's time and `keyframes`
@@ -82,7 +93,7 @@ Interval wilson_interval(int k, int n, double z = 1.96);
 nlohmann::json suite_description(const std::vector<std::string>& planners,
                                  const std::vector<std::string>& maps,
                                  const std::vector<SuiteCourse>& courses,
-                                 const std::vector<int>& seeds);
+                                 const std::vector<int>& seeds, std::size_t runs_total);
 
 // Merges bench.json slices of one suite: the same "suite", every run present exactly once.
 // Throws InputError naming the file (and the run) otherwise. Returns the whole bench.json.
