@@ -36,6 +36,12 @@ namespace quadstep::apps {
 
 int default_jobs() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
+std::vector<std::string> parse_planners(const std::string& text) {
+  if (text == "all") return {"coupled", "decoupled"};
+  if (text == "coupled" || text == "decoupled") return {text};
+  throw_input_error("--planner", 0, "", "'" + text + "' is not coupled, decoupled or all");
+}
+
 Shard parse_shard(const std::string& text) {
   Shard s;
   if (text.empty()) return s;
@@ -287,15 +293,9 @@ void add_report(CLI::App& app) {
       return;
     }
     // The suite, checked before anything runs.
-    std::vector<std::string> planners;
-    if (planner.empty())
-      planners = cfg.get<std::vector<std::string>>("report.planners");
-    else if (planner == "all")
-      planners = {"coupled", "decoupled"};
-    else if (planner == "coupled" || planner == "decoupled")
-      planners = {planner};
-    else
-      throw_input_error("--planner", 0, "", "'" + planner + "' is not coupled, decoupled or all");
+    const std::vector<std::string> planners =
+        planner.empty() ? cfg.get<std::vector<std::string>>("report.planners")
+                        : parse_planners(planner);
     const std::vector<std::string> maps = parse_maps(
         maps_text.empty() ? [&] {
           std::string t;

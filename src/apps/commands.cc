@@ -552,13 +552,7 @@ void add_bench(CLI::App& app) {
     if (courses.empty()) throw_input_error("--course", 0, "", "matches no course of bench.courses");
     if (map != "exact" && map != "sensed")
       throw_input_error("--map", 0, "", "'" + map + "' is not exact or sensed");
-    std::vector<std::string> planners;
-    if (planner == "all")
-      planners = {"coupled", "decoupled"};
-    else if (planner == "coupled" || planner == "decoupled")
-      planners = {planner};
-    else
-      throw_input_error("--planner", 0, "", "'" + planner + "' is not coupled, decoupled or all");
+    const std::vector<std::string> planners = parse_planners(planner);
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
     const Shard shard = parse_shard(shard_text);
     const auto all = eval::expand_suite(planners, {map}, courses, seeds);

@@ -27,6 +27,8 @@ struct Shard {
   int index = 1, count = 1;
   std::vector<eval::SuiteRun> select(const std::vector<eval::SuiteRun>& runs) const;
 };
+// --planner coupled|decoupled|all → the planners (all: both); anything else is an input error.
+std::vector<std::string> parse_planners(const std::string& text);
 // "" → the whole suite (1/1); anything but I/N with 1 <= I <= N is an input error.
 Shard parse_shard(const std::string& text);
 // How a suite runs: `jobs` at once (1: in this process, in order; more: one `quadstep suite-run`

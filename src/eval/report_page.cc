@@ -219,6 +219,7 @@ const char* kStyle = R"(<style>
 body{font-family:sans-serif;margin:1.5em;max-width:1500px;color:#222}
 table{border-collapse:collapse;margin:0.8em 0;font-size:14px}
 th,td{border:1px solid #bbb;padding:3px 7px;text-align:right}
+td{white-space:nowrap}
 th{background:#eee} td.name{text-align:left}
 td.paper{background:#f4f4ff} td.fail{color:#b00}
 img{max-width:100%;border:1px solid #ddd;margin:4px 0}
