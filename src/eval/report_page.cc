@@ -178,9 +178,9 @@ std::vector<viz::Image> render_keyframes(const terrain::TerrainSpec& spec, const
     }
     // The time on a dark box in the top-left corner.
     const std::string label = "t = " + fmt(f.value("t", 0.0), 1) + " s";
-    const viz::TextSize ts = viz::Image::text_size(label, 2.0);
+    const viz::TextSize ts = viz::Image::text_size(label, 3.0);
     img.fill_rect(0, 0, ts.width + 16, ts.height + 16, viz::colors::kBlack, 0.6);
-    img.text(8, 8, label, viz::colors::kWhite, 2.0);
+    img.text(8, 8, label, viz::colors::kWhite, 3.0);
     out.push_back(std::move(img));
   }
   return out;
