@@ -68,8 +68,10 @@ test-install: build
 # demo across the sensed stones: over 10 minutes under ASan on 2 cores, the same code paths as the
 # exact flat, pallet and stairs closed loops it keeps), and the report's browser and determinism
 # tests (ten short closed loops in child processes and two headless Chromium starts: the suite
-# code they share with the kept Report tests runs there); the Release run has them all.
-ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.CarriedCovarianceNeedsFewerRetries|CoupledPlanner.ForwardRunIsSkippedWhenTheWarmSolutionLeads|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledPlanner.RepairedRetrySkipsTheColdSearch|CoupledPlanner.PolishedRetryStopsAtItsFirstFeasibleSample|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping|CoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Cli.RunWithNoOptionCrossesTheSteppingStones|Cli.DemoCrossesTheStonesAndNamesItsPictures|DecoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Report.OpensInHeadlessChromiumWithARowPerCourseAndPlanner|Report.SerialParallelAndMergedShardsGiveTheSameFigures
+# code they share with the kept Report tests runs there), and the decoupled planner's closed loops
+# but the gap (the same reference source and foothold checks on a shorter course); the Release run
+# has them all.
+ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.CarriedCovarianceNeedsFewerRetries|CoupledPlanner.ForwardRunIsSkippedWhenTheWarmSolutionLeads|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledPlanner.RepairedRetrySkipsTheColdSearch|CoupledPlanner.PolishedRetryStopsAtItsFirstFeasibleSample|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping|CoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Cli.RunWithNoOptionCrossesTheSteppingStones|Cli.DemoCrossesTheStonesAndNamesItsPictures|DecoupledClosedLoop.(WalksFlatGround|CrossesTheSteppingStones|CrossesThePallet|ClimbsTheStairs.*|.*OnTheSensedMap)|Report.OpensInHeadlessChromiumWithARowPerCourseAndPlanner|Report.SerialParallelAndMergedShardsGiveTheSameFigures
 
 test-asan: build-asan
 	cd $(ASAN_BUILD) && env -u DISPLAY ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
