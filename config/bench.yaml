@@ -8,14 +8,17 @@ seeds: [1, 2, 3]
 # Bar: the CoM within this of the goal line at the end, m (ours, the tests' bar). The rest of the
 # bar (no fall, planner at its goal, touch-downs below 0.8, no WBC failure): README "Results".
 goal_margin: 0.1
-# Courses: a built-in terrain (or a YAML file), the simulated time allowed, s, and the goal x, m
-# (default: the terrain's). Ours: the closed-loop tests' courses and durations.
+# Courses: a built-in terrain (or a YAML file), the goal x, m (default: the terrain's), and the
+# simulated time allowed, s (default: the walking time rule of config/run.yaml, as `quadstep run`:
+# time_base + time_per_metre × the course length; the coupled planner's 40-45 s fixed before would
+# cut the decoupled planner's slower crawl, 5 cm/s, short of the goal). Ours: the closed-loop
+# tests' courses.
 courses:
-  - {terrain: flat, duration: 40}
-  - {terrain: gap25, duration: 40}
-  - {terrain: stepping_stones, duration: 40}
-  - {terrain: pallet, duration: 45}
-  - {terrain: stairs, duration: 40, goal: 2.24}  # to the middle of the 0.42 m top (x 1.76-2.72)
+  - {terrain: flat}
+  - {terrain: gap25}
+  - {terrain: stepping_stones}
+  - {terrain: pallet}
+  - {terrain: stairs, goal: 2.24}  # to the middle of the 0.42 m top (x 1.76-2.72)
 # Solver seeds of `quadstep bench --family` (each instance is a new terrain, so one seed per
 # instance measures the rate over terrains). Ours: issue 22's measurement (instances 1..10, seed 1).
 family_seeds: [1]

@@ -88,9 +88,7 @@ void prepare_out_dir(const std::string& out_dir) {
 // The time limit of a walking run without --duration: run.time_base + run.time_per_metre × the
 // course length (the terrain's start to the goal line's point at x `goal_x`), s.
 double walking_time_limit(const Config& cfg, const terrain::TerrainSpec& spec, double goal_x) {
-  const Vec2 start(spec.start().x, spec.start().y), goal(goal_x, spec.goal().y());
-  return cfg.get_positive("run.time_base") +
-         cfg.get_positive("run.time_per_metre") * (goal - start).norm();
+  return eval::course_duration(spec, cfg, goal_x);
 }
 
 // What `run` and `demo` do: one closed-loop run with a progress line every `progress_period`

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "quadstep/core/error.h"
+#include "quadstep/eval/family_suite.h"
 #include "quadstep/plan/planner_source.h"
 #include "quadstep/planners/registry.h"
 #include "quadstep/terrain/terrain_spec.h"
@@ -173,19 +174,23 @@ std::vector<BenchCourse> load_bench_courses(const Config& config) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     const YAML::Node c = list[i];
     const std::string field = "bench.courses[" + std::to_string(i) + "]";
-    if (!c.IsMap() || !c["terrain"] || !c["duration"])
-      throw_input_error(file, c.Mark().line + 1, field, "needs terrain and duration");
+    if (!c.IsMap() || !c["terrain"])
+      throw_input_error(file, c.Mark().line + 1, field, "needs a terrain");
     BenchCourse k;
     try {
       k.terrain = c["terrain"].as<std::string>();
-      k.duration = c["duration"].as<double>();
+      if (c["duration"]) k.duration = c["duration"].as<double>();
       if (c["goal"]) k.goal = c["goal"].as<double>();
     } catch (const YAML::Exception&) {
       throw_input_error(file, c.Mark().line + 1, field, "has a value of the wrong type");
     }
-    if (!(k.duration > 0))
+    if (c["duration"] && !(k.duration > 0 && std::isfinite(k.duration)))
       throw_input_error(file, c.Mark().line + 1, field + ".duration", "must be positive");
-    terrain::TerrainSpec::load(k.terrain);  // a bad name fails here, before any run
+    if (k.goal && !std::isfinite(*k.goal))
+      throw_input_error(file, c.Mark().line + 1, field + ".goal", "must be a finite number");
+    // A bad name fails here, before any run; without a duration the walking time rule.
+    const terrain::TerrainSpec spec = terrain::TerrainSpec::load(k.terrain);
+    if (!c["duration"]) k.duration = course_duration(spec, config, k.goal);
     courses.push_back(k);
   }
   return courses;

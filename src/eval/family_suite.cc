@@ -8,10 +8,12 @@
 
 namespace quadstep::eval {
 
-double course_duration(const terrain::TerrainSpec& spec, const Config& config) {
+double course_duration(const terrain::TerrainSpec& spec, const Config& config,
+                       std::optional<double> goal_x) {
   const Vec2 start(spec.start().x, spec.start().y);
+  const Vec2 goal(goal_x.value_or(spec.goal().x()), spec.goal().y());
   return config.get_positive("run.time_base") +
-         config.get_positive("run.time_per_metre") * (spec.goal() - start).norm();
+         config.get_positive("run.time_per_metre") * (goal - start).norm();
 }
 
 std::vector<std::uint64_t> parse_instances(const std::string& text, const std::string& field) {

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "quadstep/eval/course_run.h"
+#include "quadstep/eval/family_suite.h"
 
 namespace quadstep {
 namespace {
@@ -30,12 +31,12 @@ eval::CourseRun run_decoupled(const std::string& terrain, const std::string& map
   cfg.set("mapping.sensor.seed=" + std::to_string(seed));
   eval::BenchCourse c = bench_course(terrain);
   if (terrain_goal) {
-    c.goal.reset();  // the terrain's own goal (the stairs: up and down again)
-    c.duration *= 2.0;
+    c.goal.reset();  // the terrain's own goal (the stairs: up and down again), its time rule
+    c.duration = eval::course_duration(terrain::TerrainSpec::load(terrain), cfg);
   }
   eval::ScenarioOptions o;
   o.terrain = c.terrain;
-  o.duration = c.duration + 20.0;  // the decoupled crawl is slower (about 5 cm/s)
+  o.duration = c.duration;
   o.goal_x = c.goal;
   o.log = false;
   o.map = map;

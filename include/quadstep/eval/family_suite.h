@@ -5,6 +5,7 @@
 // touch-down above the bar, controller failure, short of the goal) with its place.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,9 @@
 namespace quadstep::eval {
 
 // The simulated time a course gets: run.time_base + run.time_per_metre × |goal − start| (as
-// `quadstep run`).
-double course_duration(const terrain::TerrainSpec& spec, const Config& config);
+// `quadstep run`), the goal at world x `goal_x` on the terrain's goal line (default: its goal).
+double course_duration(const terrain::TerrainSpec& spec, const Config& config,
+                       std::optional<double> goal_x = std::nullopt);
 
 // "1..10", "3", "1,4,7", "1..3,8" → the instance seeds, in order (each at least 1, none twice).
 // Throws InputError naming `field` on anything else.
