@@ -32,6 +32,7 @@ find_package(GTest REQUIRED)
 find_package(glfw3 REQUIRED)
 find_package(OpenGL REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(tinyxml2 REQUIRED)  # the scene assembly parses the robot's MJCF (sim::assemble_scene)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_library(ALGLIB_LIB NAMES alglib REQUIRED)
 find_path(ALGLIB_INCLUDE_DIR ap.h PATH_SUFFIXES libalglib REQUIRED)
@@ -111,7 +112,7 @@ quadstep_module(planners DEPS quadstep_optim quadstep_plan quadstep_terrain quad
 quadstep_module(control  DEPS quadstep_optim quadstep_robot quadstep_plan quadstep_terrain)
 quadstep_module(estimation DEPS quadstep_core)  # the state estimator (paper Sec. VII)
 quadstep_module(sim      DEPS quadstep_control quadstep_planners quadstep_mapping quadstep_viz mujoco::mujoco
-                                glfw OpenGL::GL)
+                                glfw OpenGL::GL tinyxml2::tinyxml2)
 quadstep_module(eval     DEPS quadstep_sim nlohmann_json::nlohmann_json PkgConfig::STB)
 
 # A consumer of the installed package is compiled with the package's data folder, which

@@ -9,6 +9,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # libqhull-dev: mujoco's CMake target lists its include folder
   libmujoco-dev libqhull-dev liboctomap-dev libalglib-dev
+  # libtinyxml2-dev: the scene assembly parses the robot's MJCF
+  libtinyxml2-dev
   libstb-dev
   xvfb xauth libglfw3-dev libgl-dev libgl1-mesa-dri libglx-mesa0
   clang-format

@@ -3,13 +3,22 @@
 // the loop says so, and pushes act on the trunk.
 #include <gtest/gtest.h>
 
+#include <mujoco/mujoco.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "quadstep/control/stand_controller.h"
 #include "quadstep/core/config.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/robot/robot_model.h"
+#include "quadstep/core/error.h"
 #include "quadstep/sim/runner.h"
+#include "quadstep/sim/world.h"
 #include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::sim {
@@ -110,6 +119,80 @@ TEST(World, PushMovesTheTrunkSideways) {
   double y_max = y0;
   runner.run(opt, [&](const StepSample& st) { y_max = std::max(y_max, st.state.q[1]); });
   EXPECT_GT(y_max - y0, 0.002);
+}
+
+}  // namespace
+}  // namespace quadstep::sim
+
+namespace quadstep::sim {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The scene is assembled from the parsed MJCF, not by text search: a comment naming
+// "<worldbody>" before the real one and an <asset> inside a comment change nothing, and the
+// terrain's geoms land in the real worldbody.
+TEST(Scene, IsAssembledFromTheParsedModelNotItsText) {
+  const terrain::TerrainSpec stairs = terrain::TerrainSpec::load("stairs");
+  std::string robot = read_file(data_path("models/hyq/hyq.xml").string());
+  const size_t root = robot.find("<mujoco");
+  ASSERT_NE(root, std::string::npos);
+  const size_t after_root = robot.find('>', root) + 1;
+  robot.insert(after_root, "\n<!-- the terrain goes into <worldbody> ... </asset> -->\n");
+  const std::string scene = assemble_scene(robot, stairs);
+  // MuJoCo loads it and finds the stairs' geoms and the robot.
+  char err[512] = "";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(scene.size())), 0);
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "scene.xml")], scene.data(), scene.size());
+  mjModel* m = mj_loadXML("scene.xml", &vfs, err, sizeof err);
+  mj_deleteVFS(&vfs);
+  ASSERT_NE(m, nullptr) << err;
+  EXPECT_GE(mj_name2id(m, mjOBJ_BODY, "trunk"), 0);
+  int terrain_geoms = 0;
+  for (int g = 0; g < m->ngeom; ++g) terrain_geoms += m->geom_bodyid[g] == 0;
+  EXPECT_GE(terrain_geoms, static_cast<int>(stairs.boxes().size()));
+  mj_deleteModel(m);
+  // The comment is still there, untouched.
+  EXPECT_NE(scene.find("the terrain goes into <worldbody> ... </asset>"), std::string::npos);
+}
+
+TEST(Scene, ABrokenModelIsAnInputErrorNamingItsFile) {
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  EXPECT_THROW(assemble_scene("<mujoco><worldbody>", flat, "robot.xml"), InputError);
+  try {
+    assemble_scene("<robot/>", flat, "robot.xml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.xml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("<mujoco>"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(assemble_scene("<mujoco><option/></mujoco>", flat, "robot.xml"), InputError);
+}
+
+// MuJoCo's warnings come back as one line on stderr each and no MUJOCO_LOG.TXT is written into
+// the working directory.
+TEST(Scene, MujocoWarningsAreRoutedAndWriteNoLogFile) {
+  route_mujoco_warnings();
+  const auto cwd = std::filesystem::current_path();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("quadstep_mjlog_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::filesystem::current_path(dir);
+  const long before = mujoco_warnings();
+  mju_warning("a test warning");
+  const long after = mujoco_warnings();
+  const bool log_written = std::filesystem::exists(dir / "MUJOCO_LOG.TXT");
+  std::filesystem::current_path(cwd);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(after, before + 1);
+  EXPECT_FALSE(log_written);
 }
 
 }  // namespace
