@@ -14,6 +14,8 @@ PACKAGES=(
   clang-format
   # python3: scripts/mutation_check.py
   python3
+  # ffmpeg (and its ffprobe): `quadstep run --video` encodes H.264 through it; the video test
+  ffmpeg
 )
 
 missing=()

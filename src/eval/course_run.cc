@@ -104,6 +104,25 @@ CourseRun::Failure CourseRun::failure(double goal_margin) const {
   return f;
 }
 
+bool CourseRun::paper_success(double goal_margin) const {
+  const RunMetrics& m = result.metrics;
+  return !m.fell && x_end > goal_x - goal_margin && gap_steps == 0 &&
+         m.torque_limit_violations == 0 && m.max_torque_ratio < 1.0 - 1e-6;
+}
+
+long count_gap_steps(const std::vector<Touchdown>& touchdowns, const terrain::TerrainSpec& terrain,
+                     double foot_radius) {
+  const std::optional<double> floor = terrain.min_allowed_height();
+  if (!floor) return 0;
+  long n = 0;
+  for (const Touchdown& td : touchdowns) {
+    const double h = terrain.height(td.pos.x(), td.pos.y());
+    const bool over_gap = !std::isfinite(h) || h < *floor;
+    n += over_gap && td.pos.z() - foot_radius < *floor;
+  }
+  return n;
+}
+
 CourseRecorder::CourseRecorder(Scenario& scenario, const ScenarioOptions& options,
                                const Config& config)
     : scenario_(scenario), detector_(scenario.terrain()) {
@@ -149,6 +168,13 @@ CourseRun CourseRecorder::finish(ScenarioResult result, double goal_margin) {
   m.planner_reached = out.planner_reached;
   m.goal_x = out.goal_x;
   m.x_end = out.x_end;
+  // Table II: the executed footholds against the planned ones, the paper's success.
+  const auto [err_median, err_max] = out.foothold_error();
+  m.foothold_error_median = err_median;
+  m.foothold_error_max = err_max;
+  out.gap_steps = count_gap_steps(out.touchdowns, scenario_.terrain(), scenario_.model().foot_radius());
+  m.gap_steps = out.gap_steps;
+  m.paper_success = out.paper_success(goal_margin);
   return out;
 }
 

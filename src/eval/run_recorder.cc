@@ -42,6 +42,27 @@ nlohmann::json RunMetrics::to_json() const {
     j["touchdowns"] = touchdowns;
     j["max_touchdown_cost"] = max_touchdown_cost;
   }
+  // Table II's figures (docs/metrics.md); NaN (undefined) is written as null.
+  j["robot_mass_kg"] = robot_mass;
+  j["com_travel_m"] = com_travel;
+  j["joint_work_J"] = joint_work;
+  j["joint_positive_work_J"] = joint_positive_work;
+  j["mcot"] = mcot;
+  j["mcot_positive"] = mcot_positive;
+  j["mcot_planner"] = mcot_planner;
+  j["mcot_planner_eq11"] = mcot_planner_eq11;
+  j["executed_phases"] = executed_phases;
+  j["mcot_per_speed"] = mcot_per_speed;
+  j["walking_speed"] = walking_speed;
+  j["walking_time"] = walking_time;
+  j["footholds_per_metre"] = footholds_per_metre;
+  if (course_judged) {
+    j["foothold_error_median"] = foothold_error_median;
+    j["foothold_error_max"] = foothold_error_max;
+    j["paper_success"] = paper_success;
+    j["gap_steps"] = gap_steps;
+    j["crossed"] = crossed;
+  }
   if (course_judged)
     j["course"] = {{"crossed", crossed},
                    {"result", course_result},
@@ -51,7 +72,11 @@ nlohmann::json RunMetrics::to_json() const {
   return j;
 }
 
-RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz) : world_(world) {
+RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz)
+    : world_(world), work_(world.model()), detector_(world.terrain()) {
+  const mjtNum* g = world.model()->opt.gravity;
+  gravity_ = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  m_.robot_mass = robot_mass(world.model());
   log_period_ = log_rate_hz > 0 ? 1.0 / log_rate_hz : -1.0;
   if (log_period_ > 0) {
     csv_ =
@@ -64,8 +89,28 @@ RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz) : world_(w
     for (Foot f : kFeet)
       for (const char* axis : {"x", "y", "z"})
         csv_ += ",foot_" + std::string(foot_name(f)) + "_" + axis;
+    // Joint positions and velocities, so the joint work can be recomputed from the log.
+    for (const char* prefix : {"q_", "qd_"})
+      for (Foot f : kFeet)
+        for (const char* j : {"haa", "hfe", "kfe"}) {
+          csv_ += ',';
+          csv_ += prefix;
+          csv_ += foot_name(f);
+          csv_ += '_';
+          csv_ += j;
+        }
     csv_ += "\n";
   }
+}
+
+// (11) on the executed motion: the phase that ends now adds the point mass's kinetic energy at
+// its end (per kg) and its own term ½ ‖ẋ‖² / (g d_phase), d_phase floored at 1 cm as the planner
+// floors it (PreviewProblem::cost_bound).
+void RunRecorder::end_phase(const Vec3& com, const Vec3& com_vel) {
+  const double k = 0.5 * com_vel.head<2>().squaredNorm();
+  phase_energy_ += k;
+  phase_cot_sum_ += k / (gravity_ * std::max((com - phase_start_com_).head<2>().norm(), 0.01));
+  ++m_.executed_phases;
 }
 
 void RunRecorder::observe(const sim::StepSample& s) {
@@ -82,8 +127,39 @@ void RunRecorder::observe(const sim::StepSample& s) {
   m_.end_base = st.q.head<3>();
   ++steps_;
 
-  // CoM tracking against the reference the controller was given.
+  // The CoM: where it started, where it is, its velocity over the step just taken (the state is
+  // at the step's end).
   const Vec3 com = world_.com_position();
+  if (steps_ == 1) com_start_ = com_prev_ = com;
+  const double dt = world_.timestep();
+  const Vec3 com_vel = (com - com_prev_) / dt;
+  com_prev_ = com_end_ = com;
+  com_vel_ = com_vel;
+
+  // Joint work at the physics rate (JointWork: τ of the step times q̇ at its end = τ Δq / h).
+  work_.observe(world_.data(), dt);
+
+  // Touch-downs and their lift-offs; the walking part's ends. A foot cannot lift off and touch
+  // down in one step, so the CoM at this foot's lift-off was recorded at an earlier step.
+  if (detector_.update(st.t, world_)) {
+    walk_end_com_ = com;
+    const Touchdown& td = detector_.touchdowns().back();
+    if (detector_.liftoffs().back() < walk_start_t_) {
+      walk_start_t_ = detector_.liftoffs().back();
+      walk_start_com_ = com_at_liftoff_[idx(td.foot)];
+    }
+  }
+  for (Foot f : kFeet)
+    if (detector_.lifted(f)) com_at_liftoff_[idx(f)] = com;
+
+  // Executed phases: the reference's phase index changes at each phase boundary.
+  if (s.ref.phase_index != phase_) {
+    if (phase_ >= 0) end_phase(com, com_vel);
+    phase_ = s.ref.phase_index;
+    phase_start_com_ = com;
+  }
+
+  // CoM tracking against the reference the controller was given.
   if ((s.ref.phase_index >= 0)) {
     const double e = (com - s.ref.com_pos).norm();
     com_err_sum_ += e;
@@ -159,6 +235,8 @@ void RunRecorder::observe(const sim::StepSample& s) {
       const Vec3 p = world_.foot_position(f);
       for (int i = 0; i < 3; ++i) add(p[i]);
     }
+    for (int j = 0; j < kNumJoints; ++j) add(st.q[7 + j]);
+    for (int j = 0; j < kNumJoints; ++j) add(st.v[6 + j]);
     csv_ += "\n";
   }
 }
@@ -185,6 +263,35 @@ RunMetrics RunRecorder::finish(const sim::RunSummary& summary,
   }
   m_.distance_x = m_.end_base.x() - m_.start_base.x();
   m_.average_speed = m_.sim_time > 0 ? m_.distance_x / m_.sim_time : 0;
+
+  // Table II (docs/metrics.md): the cost of transport over the CoM's horizontal travel d.
+  const double d = (com_end_ - com_start_).head<2>().norm();
+  const double mgd = m_.robot_mass * gravity_ * d;
+  m_.com_travel = d;
+  m_.joint_work = work_.absolute();
+  m_.joint_positive_work = work_.positive();
+  if (d > 0 && mgd > 0) {
+    m_.mcot = work_.absolute() / mgd;
+    m_.mcot_positive = work_.positive() / mgd;
+    // The phase still executing at the end ends there, at the last step's velocity.
+    if (phase_ >= 0) end_phase(com_end_, com_vel_);
+    phase_ = -1;
+    // ½ m ‖ẋ‖² per phase, summed, over m g d; the planner's own sum (11) beside it.
+    m_.mcot_planner = phase_energy_ / (gravity_ * d);
+    m_.mcot_planner_eq11 = phase_cot_sum_;
+  }
+  m_.touchdowns = static_cast<long>(detector_.touchdowns().size());
+  m_.max_touchdown_cost = detector_.max_cost();
+  if (d > 0) m_.footholds_per_metre = m_.touchdowns / d;
+  // The walking part (the paper's average speed): first lift-off to last touch-down.
+  if (!detector_.touchdowns().empty()) {
+    m_.walking_time = detector_.last_touchdown() - detector_.first_liftoff();
+    if (m_.walking_time > 0)
+      m_.walking_speed = (walk_end_com_ - walk_start_com_).head<2>().norm() / m_.walking_time;
+    // Table II's "MCoT / speed [s/cm]": the speed in cm/s.
+    if (std::isfinite(m_.mcot) && m_.walking_speed > 0)
+      m_.mcot_per_speed = m_.mcot / (100.0 * m_.walking_speed);
+  }
   return m_;
 }
 

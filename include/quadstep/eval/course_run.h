@@ -57,7 +57,24 @@ struct CourseRun {
     std::string detail;
   };
   Failure failure(double goal_margin) const;
+
+  // Executed touch-downs in a gap: on ground below the terrain's min_allowed_height (none without
+  // one), i.e. the exact terrain under the foot centre below it and the foot's lowest point
+  // (centre z − radius) below it too (a foot on a stone's edge, its centre over the gap, is not in
+  // the gap). Filled by CourseRecorder::finish.
+  long gap_steps = 0;
+  // Success as the paper defines it (Sec. V-A: "crosses the various obstacles of the terrain,
+  // e.g. it does not make a step in the gap, reaches torque limits"): no fall, the CoM past the
+  // goal line less `goal_margin`, no step in a gap, no joint torque at its limit (measured
+  // max |τ|/τ_max below 1 − 1e-6: the actuators clamp at the limit, so reaching it is the
+  // event). Beside crossed(), which also wants the planner at its goal, no touch-down above the
+  // terrain boundary and no controller failure.
+  bool paper_success(double goal_margin) const;
 };
+
+// The touch-downs of `touchdowns` in a gap of `terrain` (CourseRun::gap_steps).
+long count_gap_steps(const std::vector<Touchdown>& touchdowns, const terrain::TerrainSpec& terrain,
+                     double foot_radius);
 
 // The measurements of a course on a Scenario about to run with the coupled planner: construct it
 // before Scenario::run (it wraps the reference source to read the planner's reports), hand every

@@ -3,10 +3,13 @@
 // (metrics.json) and time series (log.csv). It measures from the simulation (MuJoCo's contact
 // forces and actuator torques), never from what the controller believes.
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "quadstep/eval/joint_work.h"
+#include "quadstep/eval/touchdowns.h"
 #include "quadstep/sim/runner.h"
 
 namespace quadstep::eval {
@@ -41,9 +44,31 @@ struct RunMetrics {
   double distance_x = 0, average_speed = 0;
   Vec3 start_base = Vec3::Zero(), end_base = Vec3::Zero();
   // Executed footholds (eval::TouchdownDetector) and the highest exact terrain cost among them;
-  // -1 = not counted (left out of the JSON).
+  // -1 = not counted (left out of the JSON). The RunRecorder counts them (its own detector);
+  // the paper's "# of footholds" (Table II) counts the same steps, so there is no second key.
   long touchdowns = -1;
   double max_touchdown_cost = 0;
+  // Table II (docs/metrics.md). Undefined figures are NaN (null in the JSON): a run without a
+  // step has no walking part, a run without travel no cost of transport.
+  double robot_mass = 0;  // kg, the robot's subtree in the simulated model
+  double com_travel = 0;  // d: the CoM's horizontal travel, start to end (xy norm), m
+  // Joint work from the simulated joints, every physics step: ∫ Σ |τ q̇| dt, ∫ Σ max(τ q̇, 0) dt.
+  double joint_work = 0, joint_positive_work = 0;  // J
+  double mcot = NAN, mcot_positive = NAN;          // work / (m g d)
+  // The paper's point-mass estimate (11) on the executed CoM: ½ m ‖ẋ_xy‖² at the end of each
+  // executed phase, summed and divided by m g d; and the planner's own sum (11) of per-phase
+  // ½ ‖ẋ_xy‖² / (g d_phase) (d_phase ≥ 1 cm, as in PreviewProblem).
+  double mcot_planner = NAN, mcot_planner_eq11 = NAN;
+  long executed_phases = 0;
+  // The walking part, first lift-off to last touch-down: its time (s), the CoM's horizontal
+  // travel over it / that time (m/s), and MCoT ÷ that speed in the paper's unit, s/cm.
+  double walking_time = NAN, walking_speed = NAN, mcot_per_speed = NAN;
+  double footholds_per_metre = NAN;  // touch-downs / d
+  // Executed touch-downs against the planner's footholds (eval::CourseRun::foothold_error), m,
+  // and the paper's success (judged courses only; see CourseRecorder::finish).
+  double foothold_error_median = NAN, foothold_error_max = NAN;
+  bool paper_success = false;
+  long gap_steps = 0;  // executed touch-downs in a gap (below the terrain's min_allowed_height)
   // The course's bar (eval::CourseRun::crossed: a coupled-planner run of `quadstep run`, `bench`,
   // `demo`); left out of the JSON when not judged. `course_result`: "crossed", or what failed.
   bool course_judged = false, crossed = false, planner_reached = false;
@@ -68,6 +93,21 @@ class RunRecorder {
   double next_log_ = 0.0;
   std::string csv_;
   RunMetrics m_;
+  JointWork work_;
+  TouchdownDetector detector_;
+  double gravity_ = 9.81;
+  Vec3 com_start_ = Vec3::Zero(), com_end_ = Vec3::Zero(), com_prev_ = Vec3::Zero();
+  Vec3 com_vel_ = Vec3::Zero();  // over the last step
+  // The walking part's ends: the CoM at each foot's last lift-off, at the first lift-off of a
+  // counted touch-down, and at the last touch-down.
+  FootArray<Vec3> com_at_liftoff_{};
+  Vec3 walk_start_com_ = Vec3::Zero(), walk_end_com_ = Vec3::Zero();
+  double walk_start_t_ = std::numeric_limits<double>::infinity();
+  // The executed phases for (11): the reference's phase index, the CoM where it began.
+  int phase_ = -1;
+  Vec3 phase_start_com_ = Vec3::Zero();
+  double phase_energy_ = 0, phase_cot_sum_ = 0;  // Σ ½ ‖ẋ‖² (per kg), Σ ½ ‖ẋ‖² / (g d_phase)
+  void end_phase(const Vec3& com, const Vec3& com_vel);
   long steps_ = 0, com_samples_ = 0;
   double com_err_sum_ = 0, com_err_sq_sum_ = 0;
   bool first_ = true;
