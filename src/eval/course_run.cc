@@ -172,7 +172,8 @@ CourseRun CourseRecorder::finish(ScenarioResult result, double goal_margin) {
   const auto [err_median, err_max] = out.foothold_error();
   m.foothold_error_median = err_median;
   m.foothold_error_max = err_max;
-  out.gap_steps = count_gap_steps(out.touchdowns, scenario_.terrain(), scenario_.model().foot_radius());
+  out.gap_steps =
+      count_gap_steps(out.touchdowns, scenario_.terrain(), scenario_.model().foot_radius());
   m.gap_steps = out.gap_steps;
   m.paper_success = out.paper_success(goal_margin);
   return out;
