@@ -13,3 +13,21 @@ progress_period: 5.0
 # simulated seconds (under a display, e.g. xvfb-run; skipped with a message without one).
 demo_terrain: stepping_stones
 demo_frame_period: 2.0
+# `quadstep run --video FILE.mp4` (eval::RunVideo, sim::VideoWriter): rendered offscreen under a
+# display (xvfb-run), encoded by ffmpeg. fps: issue 24 ("30 fps of simulated time"). width,
+# height: the model's offscreen buffer (models/hyq/hyq.xml <global offwidth offheight>), the
+# largest picture it renders; even numbers (yuv420p). crf 23: libx264's default quality; preset
+# veryfast: ours, encoding keeps up with rendering. The marks (ours): a sphere of foothold_radius
+# (the foot's is 2.2 cm: larger, so it shows around the foot) at each planned foothold, and the
+# CoM's path as capsules of path_width radius, a point every path_step of travel.
+video:
+  fps: 30.0
+  width: 1280
+  height: 720
+  crf: 23
+  preset: veryfast
+  foothold_radius: 0.03
+  foothold_rgba: [0.2, 0.9, 0.3, 0.8]
+  path_width: 0.008
+  path_step: 0.01
+  path_rgba: [1.0, 0.55, 0.1, 1.0]

@@ -19,6 +19,7 @@
 #include "quadstep/eval/course_run.h"
 #include "quadstep/eval/family_suite.h"
 #include "quadstep/eval/run_pictures.h"
+#include "quadstep/eval/run_video.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/eval/touchdowns.h"
 #include "quadstep/sim/renderer.h"
@@ -95,11 +96,12 @@ double walking_time_limit(const Config& cfg, const terrain::TerrainSpec& spec, d
 // What `run` and `demo` do: one closed-loop run with a progress line every `progress_period`
 // simulated seconds; metrics.json, log.csv and the pictures in `out_dir` (and frames every
 // `frames_period` s under a display); a coupled-planner run judged by the course bar
-// (eval::CourseRecorder, as `bench` and the closed-loop tests). Returns the exit code: 3 if the
-// robot fell or a judged course failed (unless it only ran out of a time the user set), else 0.
+// (eval::CourseRecorder, as `bench` and the closed-loop tests); a video into `video_file` when one
+// is named (eval::RunVideo). Returns the exit code: 3 if the robot fell or a judged course failed
+// (unless it only ran out of a time the user set), else 0.
 int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const std::string& out_dir,
-                    double frames_period, bool pictures, double progress_period,
-                    bool user_duration) {
+                    double frames_period, bool pictures, double progress_period, bool user_duration,
+                    const std::string& video_file = "") {
   prepare_out_dir(out_dir);
   eval::Scenario scenario(opt, cfg);
   const bool judged = opt.planner == "coupled" && opt.controller == "wbc";
@@ -116,6 +118,11 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
     else
       std::printf("frames skipped: %s\n", renderer->unavailable_reason().c_str());
   }
+  std::unique_ptr<eval::RunVideo> video;
+  if (!video_file.empty()) {
+    video = std::make_unique<eval::RunVideo>(scenario.world(), video_file, cfg);
+    if (!video->skipped().empty()) std::printf("video skipped: %s\n", video->skipped().c_str());
+  }
   std::printf("%s: %s controller, planner %s, map %s, at most %.0f s simulated\n",
               scenario.terrain().name().c_str(), opt.controller.c_str(), opt.planner.c_str(),
               opt.planner == "coupled" ? opt.map.c_str() : "-", opt.duration);
@@ -128,6 +135,7 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
   if (course) std::snprintf(goal_text, sizeof goal_text, " of %.2f", course->goal_x());
   eval::ScenarioResult r = scenario.run([&](const sim::StepSample& s) {
     if (frames) frames->maybe_write(s.world.data());
+    if (video) video->observe(s, course ? &course->planned() : nullptr);
     if (course)
       course->observe(s);
     else
@@ -193,6 +201,7 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
   }
   if (frames)
     written.push_back("frames/ (" + std::to_string(frames->frames_written()) + " frames)");
+  if (video && video->skipped().empty()) std::printf("%s\n", video->finish().c_str());
   std::printf("outputs in %s/:", out_dir.c_str());
   for (const auto& w : written) std::printf(" %s", w.c_str());
   std::printf("\n");
@@ -259,6 +268,11 @@ void add_run(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-pictures", no_pictures,
                 "Skip tracking.png, torques.png and top_view.png (and top_view_sensed.png)");
+  static std::string video_file;
+  cmd->add_option("--video", video_file,
+                  "Write a video of the run (FILE.mp4: H.264 by ffmpeg, run.video.fps of simulated "
+                  "time, planned footholds and the CoM path drawn; needs a display, e.g. "
+                  "xvfb-run; skipped with a message otherwise)");
   cmd->callback([planner] {
     const Config cfg = common.load();
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
@@ -297,7 +311,8 @@ void add_run(CLI::App& app) {
       out_dir = (std::filesystem::path("out") / "run" / std::filesystem::path(opt.terrain).stem())
                     .string();
     g_exit_code = walk_and_report(opt, cfg, out_dir, frames_period, !no_pictures,
-                                  cfg.get_positive("run.progress_period"), std::isfinite(duration));
+                                  cfg.get_positive("run.progress_period"), std::isfinite(duration),
+                                  video_file);
   });
 }
 

@@ -9,6 +9,33 @@
 
 namespace quadstep::eval {
 
+// Table II's figures (docs/metrics.md); NaN (undefined) is written as null.
+nlohmann::json RunMetrics::table2_json() const {
+  nlohmann::json j;
+  j["robot_mass_kg"] = robot_mass;
+  j["com_travel_m"] = com_travel;
+  j["joint_work_J"] = joint_work;
+  j["joint_positive_work_J"] = joint_positive_work;
+  j["mcot"] = mcot;
+  j["mcot_positive"] = mcot_positive;
+  j["mcot_planner"] = mcot_planner;
+  j["mcot_planner_eq11"] = mcot_planner_eq11;
+  j["executed_phases"] = executed_phases;
+  j["mcot_per_speed"] = mcot_per_speed;
+  j["walking_speed"] = walking_speed;
+  j["walking_time"] = walking_time;
+  j["footholds_per_metre"] = footholds_per_metre;
+  if (touchdowns >= 0) j["touchdowns"] = touchdowns;
+  if (course_judged) {
+    j["foothold_error_median"] = foothold_error_median;
+    j["foothold_error_max"] = foothold_error_max;
+    j["paper_success"] = paper_success;
+    j["gap_steps"] = gap_steps;
+    j["crossed"] = crossed;
+  }
+  return j;
+}
+
 nlohmann::json RunMetrics::to_json() const {
   nlohmann::json j = {{"terrain", terrain},
                       {"controller", controller},
@@ -42,27 +69,7 @@ nlohmann::json RunMetrics::to_json() const {
     j["touchdowns"] = touchdowns;
     j["max_touchdown_cost"] = max_touchdown_cost;
   }
-  // Table II's figures (docs/metrics.md); NaN (undefined) is written as null.
-  j["robot_mass_kg"] = robot_mass;
-  j["com_travel_m"] = com_travel;
-  j["joint_work_J"] = joint_work;
-  j["joint_positive_work_J"] = joint_positive_work;
-  j["mcot"] = mcot;
-  j["mcot_positive"] = mcot_positive;
-  j["mcot_planner"] = mcot_planner;
-  j["mcot_planner_eq11"] = mcot_planner_eq11;
-  j["executed_phases"] = executed_phases;
-  j["mcot_per_speed"] = mcot_per_speed;
-  j["walking_speed"] = walking_speed;
-  j["walking_time"] = walking_time;
-  j["footholds_per_metre"] = footholds_per_metre;
-  if (course_judged) {
-    j["foothold_error_median"] = foothold_error_median;
-    j["foothold_error_max"] = foothold_error_max;
-    j["paper_success"] = paper_success;
-    j["gap_steps"] = gap_steps;
-    j["crossed"] = crossed;
-  }
+  j.update(table2_json());
   if (course_judged)
     j["course"] = {{"crossed", crossed},
                    {"result", course_result},

@@ -164,7 +164,36 @@ Renderer::~Renderer() {
   if (window_ != nullptr) glfwDestroyWindow(window_);
 }
 
-bool Renderer::render(const mjData* data, viz::Image& out) {
+bool Renderer::render(const mjData* data, viz::Image& out) { return render(data, out, nullptr); }
+
+// User geoms after the model's: mjv_initGeom sets the defaults (no label, no texture), the
+// category mjCAT_DECOR keeps them out of picking; mjv_makeConnector places a capsule between two
+// points (both in MuJoCo 2.2.2's API).
+void Renderer::add_marks(const SceneMarks& marks) {
+  const mjtNum size[3] = {marks.sphere_radius, marks.sphere_radius, marks.sphere_radius};
+  for (const auto& p : marks.spheres) {
+    if (scn_.ngeom >= scn_.maxgeom) return;
+    mjvGeom* g = scn_.geoms + scn_.ngeom++;
+    mjv_initGeom(g, mjGEOM_SPHERE, size, p.data(), nullptr, marks.sphere_rgba.data());
+    g->category = mjCAT_DECOR;
+  }
+  const int segments = static_cast<int>(marks.path.size()) - 1;
+  const int room = scn_.maxgeom - scn_.ngeom;
+  if (segments <= 0 || room <= 0) return;
+  // Every stride-th point when the whole path does not fit, and always the last one.
+  const int stride = (segments + room - 1) / room;
+  const mjtNum zero[3] = {0, 0, 0};
+  for (int i = 0; i < segments && scn_.ngeom < scn_.maxgeom; i += stride) {
+    const auto& a = marks.path[i];
+    const auto& b = marks.path[std::min(i + stride, segments)];
+    mjvGeom* g = scn_.geoms + scn_.ngeom++;
+    mjv_initGeom(g, mjGEOM_CAPSULE, zero, zero, nullptr, marks.path_rgba.data());
+    mjv_makeConnector(g, mjGEOM_CAPSULE, marks.path_width, a[0], a[1], a[2], b[0], b[1], b[2]);
+    g->category = mjCAT_DECOR;
+  }
+}
+
+bool Renderer::render(const mjData* data, viz::Image& out, const SceneMarks* marks) {
   if (!ready_ || data == nullptr) return false;
   glfwMakeContextCurrent(window_);
   // Free camera placed every frame on the tracked body: no smoothing lag in the pictures.
@@ -179,6 +208,7 @@ bool Renderer::render(const mjData* data, viz::Image& out) {
   const std::string error = catch_mujoco_error([&] {
     // mjv_updateScene takes mjData* but only reads it.
     mjv_updateScene(m_, const_cast<mjData*>(data), &vopt_, nullptr, &cam_, mjCAT_ALL, &scn_);
+    if (marks != nullptr) add_marks(*marks);
     mjr_setBuffer(mjFB_OFFSCREEN, &con_);
     mjr_render(viewport, &scn_, &con_);
     mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, stamp, nullptr, &con_);

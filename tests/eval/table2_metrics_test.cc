@@ -169,6 +169,10 @@ TEST(Table2Metrics, MetricsJsonAndLogCsvHoldTheNewFields) {
     EXPECT_FALSE(j[key].is_null()) << key;
   }
   EXPECT_DOUBLE_EQ(j["mcot"].get<double>(), r.result.metrics.mcot);
+  // table2_json (for summaries such as bench.json's runs) is a part of metrics.json.
+  const nlohmann::json t = r.result.metrics.table2_json();
+  EXPECT_GE(t.size(), 17u);
+  for (const auto& [key, value] : t.items()) EXPECT_EQ(j.at(key), value) << key;
   EXPECT_EQ(j["paper_success"].get<bool>(), r.result.metrics.paper_success);
   std::ifstream log(dir / "log.csv");
   std::string header;

@@ -260,5 +260,48 @@ TEST(Renderer, WithoutDisplayIsUnavailableAndQuiet) {
   }
 }
 
+// Marks in the scene (the video's planned footholds and CoM path): a sphere where the camera
+// looks shows in the picture's centre in its colour; a path longer than the scene has room for is
+// thinned, not overflowing it.
+TEST(Renderer, DrawsMarksIntoTheScene) {
+  const auto terrain = terrain::TerrainSpec::load("flat");
+  World world(terrain, robot_xml());
+  robot::RobotModel model(robot_xml());
+  world.reset(model.default_posture());
+  Renderer::Options fixed;
+  fixed.track_body = "world";  // the camera looks at the origin
+  fixed.width = 320;
+  fixed.height = 240;
+  Renderer renderer(world.model(), fixed);
+  REQUIRE_RENDERER(renderer);
+  // The robot out of the picture: only the ground and what we draw.
+  mjData* d = mj_makeData(world.model());
+  mj_copyData(d, world.model(), world.data());
+  d->qpos[0] = 50.0;
+  mj_forward(world.model(), d);
+  viz::Image plain, marked, long_path;
+  ASSERT_TRUE(renderer.render(d, plain));
+  SceneMarks marks;
+  marks.spheres = {{0.0, 0.0, 0.0}};
+  marks.sphere_radius = 0.15;
+  marks.sphere_rgba = {0.0f, 1.0f, 0.0f, 1.0f};
+  ASSERT_TRUE(renderer.render(d, marked, &marks));
+  const int w = plain.width(), h = plain.height();
+  EXPECT_EQ(differing(plain, plain, 0, 0, w - 1, h - 1), 0);
+  EXPECT_GT(differing(plain, marked, w / 2 - 10, h / 2 - 10, w / 2 + 10, h / 2 + 10), 21 * 21 / 2)
+      << "no sphere where the camera looks";
+  const viz::Color c = marked.at(w / 2, h / 2);
+  EXPECT_GT(c.g, c.r + 40) << "the sphere is not green";
+  EXPECT_GT(c.g, c.b + 40) << "the sphere is not green";
+  // Ten thousand path points (more than the scene's 4000 geoms): drawn thinned, and the path is
+  // in the picture (a line across the ground through the origin).
+  SceneMarks path;
+  for (int i = 0; i < 10000; ++i) path.path.push_back({-1.0 + 2e-4 * i, 0.0, 0.02});
+  path.path_width = 0.03;
+  ASSERT_TRUE(renderer.render(d, long_path, &path));
+  EXPECT_GT(differing(plain, long_path, 0, 0, w - 1, h - 1), 100);
+  mj_deleteData(d);
+}
+
 }  // namespace
 }  // namespace quadstep::sim

@@ -90,6 +90,8 @@ class CourseRecorder {
   // While running: the goal line, the executed touch-downs so far.
   double goal_x() const { return out_.goal_x; }
   std::size_t touchdowns() const { return detector_.touchdowns().size(); }
+  // While running: the planner's touch-downs committed so far (the video's planned footholds).
+  const std::vector<Touchdown>& planned() const { return out_.planned; }
 
  private:
   Scenario& scenario_;

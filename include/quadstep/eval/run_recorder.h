@@ -76,6 +76,9 @@ struct RunMetrics {
   std::string course_result;
 
   nlohmann::json to_json() const;
+  // Only the Table II keys of to_json() (mcot, walking_speed, footholds_per_metre, ...; the
+  // judged course's foothold error and successes), for a summary such as bench.json's runs.
+  nlohmann::json table2_json() const;
 };
 
 class RunRecorder {

@@ -7,6 +7,7 @@
 // and can say it skipped its frames.
 #include <mujoco/mujoco.h>
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <type_traits>
@@ -30,6 +31,19 @@ std::string catch_mujoco_error(F&& f) {
   return call_catching_mujoco_error(
       [](void* c) { (*static_cast<std::remove_reference_t<F>*>(c))(); }, &f);
 }
+
+// Marks drawn into the scene over the model (MuJoCo user geoms appended to the mjvScene after
+// mjv_updateScene; they cast no shadow and are not picked): spheres (e.g. the planned footholds)
+// and a polyline of capsules (e.g. the CoM's path), world frame. Marks beyond the scene's room
+// (maxgeom) are left out, the polyline thinned to fit.
+struct SceneMarks {
+  std::vector<std::array<double, 3>> spheres;
+  double sphere_radius = 0.03;  // m
+  std::array<float, 4> sphere_rgba{0.2f, 0.9f, 0.3f, 0.8f};
+  std::vector<std::array<double, 3>> path;
+  double path_width = 0.008;  // capsule radius, m
+  std::array<float, 4> path_rgba{1.0f, 0.55f, 0.1f, 1.0f};
+};
 
 class Renderer {
  public:
@@ -63,6 +77,8 @@ class Renderer {
   // top row first. Returns false, leaving `out` alone, when not available; a MuJoCo error while
   // drawing makes the renderer unavailable from then on (unavailable_reason() names it).
   bool render(const mjData* data, viz::Image& out);
+  // The same with `marks` drawn into the scene (none when null).
+  bool render(const mjData* data, viz::Image& out, const SceneMarks* marks);
 
  private:
   const mjModel* m_;
@@ -79,6 +95,7 @@ class Renderer {
   mjvOption vopt_;
   std::vector<unsigned char> rgb_;
   void init();
+  void add_marks(const SceneMarks& marks);
 };
 
 // Writes frame_0000.png, frame_0001.png, ... into a folder every `period` seconds of simulated
