@@ -1,10 +1,9 @@
 // The run recorder's step (eval::RunRecorder::observe, every 1 kHz physics step of every run):
 // tracking, torque and contact checks, the joint work of the cost of transport, touch-downs and
 // lift-offs, the executed phases of (11); without a log and with log.csv at the default
-// 100 Hz (sim.log_rate_hz). HyQ standing on the stepping stones after settling into contact.
+// 100 Hz (sim.log_rate_hz). HyQ in its default posture on the stepping stones' start platform.
 #include <benchmark/benchmark.h>
 
-#include "quadstep/control/stand_controller.h"
 #include "quadstep/core/config.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/eval/run_recorder.h"
@@ -18,20 +17,15 @@ using namespace quadstep;
 
 void BM_RecorderObserve(benchmark::State& state) {
   const Config cfg = Config::load_default();
-  const std::string xml = data_path("models/hyq/hyq.xml").string();
-  const auto terrain = terrain::TerrainSpec::load("stepping_stones");
+  const std::string xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
+  const auto terrain =
+      terrain::TerrainSpec::load("stepping_stones");  // the world keeps a reference
   sim::World world(terrain, xml);
-  robot::RobotModel model(xml);
-  world.reset(model.default_posture());
-  control::StandController ctrl(model, control::JointPdGains::from_config(cfg, "stand"));
+  world.reset(robot::RobotModel(xml).default_posture());
+  // One step, so the feet's contacts are solved (the recorder checks their cones and slip).
+  VecJ tau = VecJ::Zero();
+  world.step(tau);
   plan::Reference ref;
-  VecJ tau;
-  for (int k = 0; k < 500; ++k) {
-    const auto s = world.state();
-    if (k % 4 == 0) ctrl.update(s, ref);
-    ctrl.torques(s, tau);
-    world.step(tau);
-  }
   const double log_rate = state.range(0) ? cfg.get<double>("sim.log_rate_hz") : 0.0;
   eval::RunRecorder recorder(world, log_rate);
   control::RobotState s = world.state();

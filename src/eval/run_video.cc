@@ -1,6 +1,9 @@
 #include "quadstep/eval/run_video.h"
 
+#include <cmath>
 #include <cstdio>
+
+#include "quadstep/core/error.h"
 
 namespace quadstep::eval {
 namespace {
@@ -16,7 +19,19 @@ std::array<float, 4> rgba(const Config& cfg, const std::string& key) {
 }  // namespace
 
 RunVideo::RunVideo(const sim::World& world, const std::filesystem::path& file, const Config& cfg) {
+  // The folder of the file, made now: one that cannot be made is bad input, before the run.
+  std::error_code ec;
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
+  if (ec || (file.has_parent_path() && !std::filesystem::is_directory(file.parent_path())))
+    throw_input_error("--video", 0, "",
+                      "'" + file.parent_path().string() + "' cannot be created as a folder");
   sim::Renderer::Options ro;
+  for (const char* key : {"run.video.width", "run.video.height"}) {
+    const double v = cfg.get_positive(key);
+    if (v != std::floor(v) || static_cast<long>(v) % 2 != 0)
+      throw_input_error(cfg.file_of(key), 0, key,
+                        "must be an even whole number of pixels (H.264 in yuv420p)");
+  }
   ro.width = static_cast<int>(cfg.get_positive("run.video.width"));
   ro.height = static_cast<int>(cfg.get_positive("run.video.height"));
   renderer_ = std::make_unique<sim::Renderer>(world.model(), ro);
@@ -30,6 +45,7 @@ RunVideo::RunVideo(const sim::World& world, const std::filesystem::path& file, c
   marks_.path_width = cfg.get_positive("run.video.path_width");
   marks_.path_rgba = rgba(cfg, "run.video.path_rgba");
   path_step_ = cfg.get_positive("run.video.path_step");
+  skipped_ = writer_->reason();
 }
 
 void RunVideo::observe(const sim::StepSample& s, const std::vector<Touchdown>* planned) {

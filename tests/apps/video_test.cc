@@ -100,5 +100,25 @@ TEST(Video, WithoutADisplayTheRunSucceedsAndSaysItSkippedTheVideo) {
   std::filesystem::remove_all(dir);
 }
 
+// Bad input is a one-line error and exit code 2, before anything runs: a file whose folder cannot
+// be made, an odd picture size (yuv420p halves the chroma in both directions).
+TEST(Video, BadInputIsAOneLineError) {
+  const auto dir = out_dir("bad");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "a_file") << "not a folder\n";
+  const std::string stand =
+      "run --terrain flat --controller stand --map exact --duration 0.3 --no-pictures --out " +
+      dir.string();
+  const auto r = run(stand + " --video " + (dir / "a_file" / "v.mp4").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--video"), std::string::npos) << r.out;
+  const auto odd =
+      run(stand + " --video " + (dir / "v.mp4").string() + " --set run.video.width=321");
+  EXPECT_EQ(odd.code, 2) << odd.out;
+  EXPECT_NE(odd.out.find("run.video.width"), std::string::npos) << odd.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "v.mp4"));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace quadstep

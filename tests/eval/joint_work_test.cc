@@ -118,7 +118,9 @@ TEST(JointWork, MujocoRotorAtAKnownTorqueDoesTheHandWork) {
 // is the robot model's, the terrain's geoms left out.
 TEST(JointWork, HyqHasTwelveJointsAndItsModelsMass) {
   const std::string xml = data_path("models/hyq/hyq.xml").string();
-  const sim::World world(terrain::TerrainSpec::load("stepping_stones"), xml);
+  const auto terrain =
+      terrain::TerrainSpec::load("stepping_stones");  // the world keeps a reference
+  const sim::World world(terrain, xml);
   EXPECT_EQ(JointWork(world.model()).joints(), 12);
   const robot::RobotModel model(xml);
   EXPECT_NEAR(eval::robot_mass(world.model()), model.total_mass(), 1e-9);

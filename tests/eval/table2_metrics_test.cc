@@ -39,20 +39,27 @@ const eval::CourseRun& flat_run() {
   return run;
 }
 
-// log.csv as columns by name.
-std::map<std::string, std::vector<double>> parse_csv(const std::string& csv) {
+// The columns of log.csv whose names start with one of `prefixes`, by name (the others are only
+// counted, so each row is checked for its width).
+std::map<std::string, std::vector<double>> parse_csv(const std::string& csv,
+                                                     const std::vector<std::string>& prefixes) {
   std::istringstream in(csv);
   std::string line;
   std::getline(in, line);
   std::vector<std::string> names;
+  std::vector<bool> wanted;
   std::stringstream header(line);
-  for (std::string c; std::getline(header, c, ',');) names.push_back(c);
+  for (std::string c; std::getline(header, c, ',');) {
+    names.push_back(c);
+    wanted.push_back(std::any_of(prefixes.begin(), prefixes.end(),
+                                 [&](const std::string& p) { return c.rfind(p, 0) == 0; }));
+  }
   std::map<std::string, std::vector<double>> cols;
   while (std::getline(in, line)) {
     std::stringstream row(line);
     std::size_t k = 0;
     for (std::string c; std::getline(row, c, ','); ++k)
-      if (k < names.size()) cols[names[k]].push_back(std::stod(c));
+      if (k < names.size() && wanted[k]) cols[names[k]].push_back(std::stod(c));
     EXPECT_EQ(k, names.size()) << "a row of " << k << " fields";
   }
   return cols;
@@ -67,7 +74,7 @@ TEST(Table2Metrics, JointWorkAndMcotRecomputeFromTheLog) {
   const eval::CourseRun& r = flat_run();
   const eval::RunMetrics& m = r.result.metrics;
   ASSERT_TRUE(r.crossed(1.0)) << m.course_result;
-  const auto cols = parse_csv(r.result.csv);
+  const auto cols = parse_csv(r.result.csv, {"tau_", "qd_", "com_x", "com_y"});
   double work = 0, positive = 0;
   for (const char* j : kJoints) {
     const auto& tau = cols.at(std::string("tau_") + j);

@@ -19,13 +19,15 @@ class RunVideo {
  public:
   // Parameters from config run.video (fps, width, height, crf, preset, marks).
   RunVideo(const sim::World& world, const std::filesystem::path& file, const Config& config);
+  // Throws InputError when the file's folder cannot be made or the picture size is odd.
   // Empty when the video can be made, else why not (no display, no ffmpeg), one line.
-  const std::string& skipped() const { return writer_->reason(); }
+  const std::string& skipped() const { return skipped_; }
   // Every physics step: the CoM path grows, `planned` (the planner's footholds so far, may be
   // null) is drawn, a frame is sent when its time has come.
   void observe(const sim::StepSample& s, const std::vector<Touchdown>* planned);
-  // Finishes the file; one line for the run's output ("video: FILE, N frames, T s at F fps" or
-  // why it was skipped or failed).
+  // Finishes the file; one line for the run's output: "video: FILE, N frames, T s at F fps",
+  // "video FAILED (FILE): why" (the encoder or the renderer failed on the way; no file left), or
+  // "video skipped: why".
   std::string finish();
   int frames() const { return writer_->frames(); }
 
@@ -33,6 +35,7 @@ class RunVideo {
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::VideoWriter> writer_;
   sim::SceneMarks marks_;
+  std::string skipped_;
   std::size_t planned_seen_ = 0;
   double path_step_ = 0.01;  // a path point every this far, m
 };
