@@ -19,7 +19,7 @@ demo_frame_period: 2.0
 # largest picture it renders; even numbers (yuv420p). crf 23: libx264's default quality; preset
 # veryfast: ours, encoding keeps up with rendering. The marks (ours): a sphere of foothold_radius
 # (the foot's is 2.2 cm: larger, so it shows around the foot) at each planned foothold, and the
-# CoM's path as capsules of path_width radius, a point every path_step of travel.
+# CoM's path as thin boxes of path_width half-width, a point every path_step of travel.
 video:
   fps: 30.0
   width: 1280

@@ -166,9 +166,8 @@ Renderer::~Renderer() {
 
 bool Renderer::render(const mjData* data, viz::Image& out) { return render(data, out, nullptr); }
 
-// User geoms after the model's: mjv_initGeom sets the defaults (no label, no texture), the
-// category mjCAT_DECOR keeps them out of picking; mjv_makeConnector places a capsule between two
-// points (both in MuJoCo 2.2.2's API).
+// User geoms after the model's: mjv_initGeom (MuJoCo 2.2.2's API) sets the defaults (no label, no
+// texture), the category mjCAT_DECOR keeps them out of picking.
 void Renderer::add_marks(const SceneMarks& marks) {
   const mjtNum size[3] = {marks.sphere_radius, marks.sphere_radius, marks.sphere_radius};
   for (const auto& p : marks.spheres) {
@@ -182,13 +181,23 @@ void Renderer::add_marks(const SceneMarks& marks) {
   if (segments <= 0 || room <= 0) return;
   // Every stride-th point when the whole path does not fit, and always the last one.
   const int stride = (segments + room - 1) / room;
-  const mjtNum zero[3] = {0, 0, 0};
   for (int i = 0; i < segments && scn_.ngeom < scn_.maxgeom; i += stride) {
     const auto& a = marks.path[i];
     const auto& b = marks.path[std::min(i + stride, segments)];
+    // A thin box from a to b: its x axis along the segment, y horizontal across it (a box is
+    // a few triangles; a capsule, hundreds, which software GL draws ten times slower).
+    mjtNum x[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const mjtNum length = mju_normalize3(x);
+    if (length <= 0) continue;
+    mjtNum y[3] = {-x[1], x[0], 0};
+    if (mju_normalize3(y) < 1e-9) y[0] = 1, y[1] = y[2] = 0;
+    mjtNum z[3];
+    mju_cross(z, x, y);
+    const mjtNum mat[9] = {x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]};
+    const mjtNum size[3] = {0.5 * length, marks.path_width, marks.path_width};
+    const mjtNum pos[3] = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])};
     mjvGeom* g = scn_.geoms + scn_.ngeom++;
-    mjv_initGeom(g, mjGEOM_CAPSULE, zero, zero, nullptr, marks.path_rgba.data());
-    mjv_makeConnector(g, mjGEOM_CAPSULE, marks.path_width, a[0], a[1], a[2], b[0], b[1], b[2]);
+    mjv_initGeom(g, mjGEOM_BOX, size, pos, mat, marks.path_rgba.data());
     g->category = mjCAT_DECOR;
   }
 }

@@ -294,12 +294,17 @@ TEST(Renderer, DrawsMarksIntoTheScene) {
   EXPECT_GT(c.g, c.r + 40) << "the sphere is not green";
   EXPECT_GT(c.g, c.b + 40) << "the sphere is not green";
   // Ten thousand path points (more than the scene's 4000 geoms): drawn thinned, and the path is
-  // in the picture (a line across the ground through the origin).
+  // in the picture (a line across the ground through the origin), wider with a wider line.
   SceneMarks path;
   for (int i = 0; i < 10000; ++i) path.path.push_back({-1.0 + 2e-4 * i, 0.0, 0.02});
+  path.path_width = 0.005;
+  ASSERT_TRUE(renderer.render(d, long_path, &path));
+  const int thin = differing(plain, long_path, 0, 0, w - 1, h - 1);
   path.path_width = 0.03;
   ASSERT_TRUE(renderer.render(d, long_path, &path));
-  EXPECT_GT(differing(plain, long_path, 0, 0, w - 1, h - 1), 100);
+  const int wide = differing(plain, long_path, 0, 0, w - 1, h - 1);
+  EXPECT_GT(thin, 50);
+  EXPECT_GT(wide, 3 * thin);
   mj_deleteData(d);
 }
 

@@ -34,14 +34,14 @@ std::string catch_mujoco_error(F&& f) {
 
 // Marks drawn into the scene over the model (MuJoCo user geoms appended to the mjvScene after
 // mjv_updateScene; they cast no shadow and are not picked): spheres (e.g. the planned footholds)
-// and a polyline of capsules (e.g. the CoM's path), world frame. Marks beyond the scene's room
+// and a polyline of thin boxes (e.g. the CoM's path), world frame. Marks beyond the scene's room
 // (maxgeom) are left out, the polyline thinned to fit.
 struct SceneMarks {
   std::vector<std::array<double, 3>> spheres;
   double sphere_radius = 0.03;  // m
   std::array<float, 4> sphere_rgba{0.2f, 0.9f, 0.3f, 0.8f};
   std::vector<std::array<double, 3>> path;
-  double path_width = 0.008;  // capsule radius, m
+  double path_width = 0.008;  // half-width of its boxes, m
   std::array<float, 4> path_rgba{1.0f, 0.55f, 0.1f, 1.0f};
 };
 
