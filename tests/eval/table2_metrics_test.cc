@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -25,8 +27,8 @@ namespace quadstep {
 namespace {
 
 // The flat course at solver seed 1, logged at the physics rate (one log row per step).
-const eval::CourseRun& flat_run() {
-  static const eval::CourseRun run = [] {
+eval::CourseRun flat_run() {
+  const eval::CourseRun run = [] {
     Config cfg = Config::load_default();
     cfg.set("sim.log_rate_hz=1000");
     eval::ScenarioOptions o;
@@ -56,11 +58,15 @@ std::map<std::string, std::vector<double>> parse_csv(const std::string& csv,
   }
   std::map<std::string, std::vector<double>> cols;
   while (std::getline(in, line)) {
-    std::stringstream row(line);
+    // Fields split by hand (strtod): 30 000 rows of 70 fields at the physics rate.
     std::size_t k = 0;
-    for (std::string c; std::getline(row, c, ','); ++k)
-      if (k < names.size() && wanted[k]) cols[names[k]].push_back(std::stod(c));
-    EXPECT_EQ(k, names.size()) << "a row of " << k << " fields";
+    for (const char* c = line.c_str();; ++k) {
+      const char* end = std::strchr(c, ',');
+      if (k < names.size() && wanted[k]) cols[names[k]].push_back(std::strtod(c, nullptr));
+      if (end == nullptr) break;
+      c = end + 1;
+    }
+    EXPECT_EQ(k + 1, names.size()) << "a row of " << k + 1 << " fields";
   }
   return cols;
 }
@@ -70,8 +76,7 @@ const char* const kJoints[] = {"lf_haa", "lf_hfe", "lf_kfe", "rf_haa", "rf_hfe",
 
 // The joint work recomputed from log.csv (τ and q̇ of every physics step) is the recorder's, to
 // the log's 6 significant digits; so are the MCoT figures, over the CoM's travel in the log.
-TEST(Table2Metrics, JointWorkAndMcotRecomputeFromTheLog) {
-  const eval::CourseRun& r = flat_run();
+void check_joint_work_and_mcot(const eval::CourseRun& r) {
   const eval::RunMetrics& m = r.result.metrics;
   ASSERT_TRUE(r.crossed(1.0)) << m.course_result;
   const auto cols = parse_csv(r.result.csv, {"tau_", "qd_", "com_x", "com_y"});
@@ -117,8 +122,7 @@ TEST(Table2Metrics, JointWorkAndMcotRecomputeFromTheLog) {
 // The walking part: from the first lift-off to the last touch-down. Its speed is the CoM's travel
 // over it, as the CoM's x path of the course shows it, above the whole run's average (which counts
 // the standing start and the stop); the footholds and their error against the plan.
-TEST(Table2Metrics, WalkingSpeedFootholdsAndSuccess) {
-  const eval::CourseRun& r = flat_run();
+void check_walking_speed_footholds_and_success(const eval::CourseRun& r) {
   const eval::RunMetrics& m = r.result.metrics;
   ASSERT_FALSE(r.touchdowns.empty());
   const double t_end = r.touchdowns.back().t;
@@ -161,8 +165,7 @@ TEST(Table2Metrics, WalkingSpeedFootholdsAndSuccess) {
 }
 
 // metrics.json holds every Table II key the report reads; log.csv the joint columns.
-TEST(Table2Metrics, MetricsJsonAndLogCsvHoldTheNewFields) {
-  const eval::CourseRun& r = flat_run();
+void check_metrics_json_and_log_csv(const eval::CourseRun& r) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("quadstep_table2_" + std::to_string(getpid()));
   eval::write_run_outputs(dir, r.result.metrics, r.result.csv);
@@ -188,6 +191,24 @@ TEST(Table2Metrics, MetricsJsonAndLogCsvHoldTheNewFields) {
     for (const char* prefix : {",tau_", ",q_", ",qd_"})
       EXPECT_NE(header.find(prefix + std::string(jn)), std::string::npos) << prefix << jn;
   std::filesystem::remove_all(dir);
+}
+
+// One run for the three (ctest runs each test in its own process: one run of the course, not
+// three).
+TEST(Table2Metrics, FlatCourseFiguresHoldAgainstTheRunsRecords) {
+  const eval::CourseRun r = flat_run();
+  {
+    SCOPED_TRACE("joint work and MCoT");
+    check_joint_work_and_mcot(r);
+  }
+  {
+    SCOPED_TRACE("walking speed, footholds, success");
+    check_walking_speed_footholds_and_success(r);
+  }
+  {
+    SCOPED_TRACE("metrics.json and log.csv");
+    check_metrics_json_and_log_csv(r);
+  }
 }
 
 // The recorder's step allocates nothing without a log (its touch-downs are reserved).
