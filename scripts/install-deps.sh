@@ -18,6 +18,8 @@ PACKAGES=(
   python3
   # chromium: tests/apps/report_test.cc opens report/index.html in headless Chromium
   chromium
+  # ffmpeg (and its ffprobe): `quadstep run --video` encodes H.264 through it; the video test
+  ffmpeg
 )
 
 missing=()
