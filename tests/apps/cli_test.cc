@@ -222,10 +222,10 @@ TEST(Cli, BenchRunsTheSuiteAndWritesBenchJson) {
   EXPECT_NE(md.find("| flat (to x 0.50) | 1 of 1 |"), std::string::npos) << md;
 
   const auto bad = temp_dir("bench_bad");
-  const Result b = run("bench --set 'bench.courses=[{terrain: flat}]' --out " + bad.string());
+  const Result b = run("bench --set 'bench.courses=[{duration: 10}]' --out " + bad.string());
   EXPECT_EQ(b.code, 2);
   EXPECT_EQ(count_lines(b.out), 1) << b.out;
-  EXPECT_NE(b.out.find("bench.courses[0]: needs terrain and duration"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("bench.courses[0]: needs a terrain"), std::string::npos) << b.out;
   EXPECT_FALSE(std::filesystem::exists(bad / "bench.json"));
 }
 
