@@ -1,19 +1,19 @@
 #!/usr/bin/env bash
 # Regenerates the README's results (between <!-- results:begin --> and <!-- results:end -->) and
 # its pictures (docs/images/) from runs, so no figure there is typed by hand:
-#   - `quadstep bench --seeds 1,2,3,4,5` (exact terrain) and `quadstep bench --map sensed --seeds
-#     1,2,3`: their bench.md tables;
+#   - `quadstep bench --planner all --seeds 1,2,3,4,5` (exact terrain) and `quadstep bench
+#     --planner all --map sensed --seeds 1,2,3`: their bench.md tables (both planners);
 #   - `quadstep demo`: the stepping stones on the sensed map, its top views and, under a display
 #     (xvfb-run), a rendered frame.
-# About 4 minutes on 2 cores. Usage: scripts/update-readme-results.sh [BUILD_DIR]
+# About 6 minutes on 2 cores. Usage: scripts/update-readme-results.sh [BUILD_DIR]
 set -euo pipefail
 BUILD=${1:-build}
 cd "$(dirname "$0")/.."
 Q="$BUILD/bin/quadstep"
 OUT=out/readme
 rm -rf "$OUT"
-"$Q" bench --seeds 1,2,3,4,5 --out "$OUT/exact" > "$OUT.exact.log" || true
-"$Q" bench --map sensed --seeds 1,2,3 --out "$OUT/sensed" > "$OUT.sensed.log" || true
+"$Q" bench --planner all --seeds 1,2,3,4,5 --out "$OUT/exact" > "$OUT.exact.log" || true
+"$Q" bench --planner all --map sensed --seeds 1,2,3 --out "$OUT/sensed" > "$OUT.sensed.log" || true
 if command -v xvfb-run >/dev/null 2>&1; then
   xvfb-run -a -s "-screen 0 1280x720x24" "$Q" demo --out "$OUT/demo" > "$OUT.demo.log"
 else
