@@ -3,7 +3,9 @@
 # tests/eval/coupled_closed_loop_test.cc. The closed-loop tests run solver seeds 1-3 per course;
 # the suite is the long run over more seeds that does not belong in `make test` (2-5 s per run).
 
-# Solver seeds (coupled.solver.seed) of every course. Ours: the seeds the closing notes report.
+# Seeds of every course: each goes to the parameters that draw random numbers (config/report.yaml
+# seed_keys: the CMA-ES seed of the coupled planner, the depth noise of the sensed map; a planner
+# and map with none run once). Ours: the seeds the closing notes report.
 seeds: [1, 2, 3]
 # Bar: the CoM within this of the goal line at the end, m (ours, the tests' bar). The rest of the
 # bar (no fall, planner at its goal, touch-downs below 0.8, no WBC failure): README "Results".

@@ -19,6 +19,7 @@
 
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
+#include "quadstep/core/paths.h"
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/eval/course_run.h"
@@ -49,15 +50,6 @@ double median(std::vector<double> v) {
 nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 nlohmann::json vec(const Vec2& v) { return {v.x(), v.y()}; }
 
-void write_atomic(const std::filesystem::path& file, const std::string& text) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream os(tmp);
-    os << text;
-    if (!os) throw_input_error("--out", 0, "", "cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, file);
-}
 
 // The costmap the plan was made on (Sec. III-A; exact or sensed, unknown cells shown as
 // unknown) sampled on a 2 cm grid covering `pts` and the goal with a 0.8 m border.
@@ -203,7 +195,7 @@ void plan_decoupled(const PlanOptions& opt, const Config& cfg, eval::Scenario& s
                    {"total_ms", 1e3 * r.seconds_total}};
   const std::filesystem::path dir(opt.out_dir);
   std::filesystem::create_directories(dir);
-  write_atomic(dir / "plan.json", j.dump(2));
+  write_file_atomic(dir / "plan.json", j.dump(2));
 
   // plan.png
   const std::vector<Vec2> com = com_path(r.plan);
@@ -383,7 +375,7 @@ void add_plan_command(CLI::App& app) {
                              {"slow_cycles", w.slow_cycles}};
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);
-    write_atomic(dir / "plan.json", j.dump(2));
+    write_file_atomic(dir / "plan.json", j.dump(2));
     write_top_view(t, planned_on, opt.map, rp, goal, dir / "plan.png");
     if (const auto* pipe = sc.pipeline())
       std::printf("map: sensed from the standing start, %d scans, mean %.1f ms, max %.1f ms\n",

@@ -20,6 +20,7 @@
 #include "quadstep/eval/family_suite.h"
 #include "quadstep/eval/run_pictures.h"
 #include "quadstep/eval/run_video.h"
+#include "quadstep/eval/report.h"
 #include "quadstep/eval/scenario.h"
 #include "quadstep/eval/touchdowns.h"
 #include "quadstep/planners/registry.h"
@@ -530,7 +531,8 @@ void add_bench(CLI::App& app) {
   static int jobs = default_jobs();
   static std::string shard_text;
   cmd->add_option("--seeds", seeds,
-                  "Solver seeds, e.g. 1,2,3 (default: bench.seeds; with --family "
+                  "Seeds, e.g. 1,2,3: the solver seed and, on the sensed map, the depth noise "
+                  "seed (default: bench.seeds; with --family "
                   "bench.family_seeds)")
       ->delimiter(',');
   cmd->add_option("--family", families,
@@ -568,7 +570,11 @@ void add_bench(CLI::App& app) {
     const std::vector<std::string> planners = parse_planners(planner);
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
     const Shard shard = parse_shard(shard_text);
-    const auto all = eval::expand_suite(planners, {map}, courses, seeds);
+    // A run's seed goes to the parameters that draw random numbers (report.seed_keys: the
+    // CMA-ES seed, the depth noise on the sensed map), as in `quadstep report`; a planner and map
+    // that draw none run once.
+    const eval::SeedKeys seed_keys = eval::SeedKeys::load(cfg);
+    const auto all = eval::expand_suite(planners, {map}, courses, seeds, &seed_keys);
     const auto runs = shard.select(all);
     const int total = static_cast<int>(runs.size());
     std::printf("bench: %zu course(s) x %zu seed(s) x %zu planner(s), map %s%s\n", courses.size(),

@@ -63,13 +63,27 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& contents) {
   const std::filesystem::path tmp = temporary_name(path);
+  // On any failure the temporary file goes and nothing is left half-written: the write, the
+  // flush and the close are all checked (a full disk shows at the flush or the close, after the
+  // stream accepted every byte), then the rename.
+  auto fail = [&](const std::string& why) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw_input_error(path.string(), 0, "", why);
+  };
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw_input_error(path.string(), 0, "", "cannot be written");
+    if (!out) fail("cannot be written");
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    if (!out) throw_input_error(path.string(), 0, "", "write failed");
+    if (!out) fail("write failed");
+    out.flush();
+    if (!out) fail("write failed (flush)");
+    out.close();
+    if (out.fail()) fail("write failed (close)");
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) fail("cannot be renamed into place: " + ec.message());
 }
 
 }  // namespace quadstep
