@@ -620,7 +620,7 @@ void add_bench(CLI::App& app) {
     struct Row {
       int crossed = 0, n = 0;
       double worst = 0, plan_max = 0;
-      std::vector<double> medians, footholds, speeds;
+      std::vector<double> medians, footholds, speeds, totals;
     };
     std::map<std::pair<std::string, std::string>, Row> rows;
     int crossed_all = 0;
@@ -637,6 +637,7 @@ void add_bench(CLI::App& app) {
         row.medians.push_back(j.value("plan_median_ms", 0.0));
         row.footholds.push_back(j.value("footholds", 0.0));
         row.speeds.push_back(j.value("average_speed_mps", 0.0));
+        row.totals.push_back(j.value("plan_total_ms", 0.0));
       }
       list.push_back(j);
     }
@@ -659,7 +660,7 @@ void add_bench(CLI::App& app) {
             std::to_string(row.crossed) + " of " + std::to_string(row.n) + " | " +
             range(row.footholds, "%.0f") + " | " + range(row.speeds, "%.3f") + " m/s | " +
             range(row.medians, "%.0f") + " / " + range({row.plan_max}, "%.0f") + " ms | " +
-            range({row.worst}, "%.2f") + " |\n";
+            range(row.totals, "%.0f") + " ms | " + range({row.worst}, "%.2f") + " |\n";
         if (planners.size() == 1)
           md_rows += "| " + name + " | " + cells;
         else
@@ -668,8 +669,8 @@ void add_bench(CLI::App& app) {
       if (planners.size() > 1)
         md_rows += "\n**" + name +
                    "**\n\n| planner | crossed | footholds | average speed | "
-                   "planning per cycle, median / max | highest touch-down |\n"
-                   "|---|---|---|---|---|---|\n" +
+                   "planning per cycle, median / max | planning per course | highest touch-down "
+                   "|\n|---|---|---|---|---|---|---|\n" +
                    per_course;
     }
     std::printf("\nbench: %d of %d runs crossed\n", crossed_all, total);
@@ -694,7 +695,7 @@ void add_bench(CLI::App& app) {
         planners.size() == 1
             ? head + "\n| course, seeds " + seed_list +
                   " | crossed | footholds | average speed | planning per cycle, median / max | "
-                  "highest touch-down |\n|---|---|---|---|---|---|\n" +
+                  "planning per course | highest touch-down |\n|---|---|---|---|---|---|---|\n" +
                   md_rows
             : head + md_rows;
     write_file_atomic(std::filesystem::path(out_dir) / "bench.md", md);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -261,6 +262,8 @@ nlohmann::json run_record(const SuiteRun& run, const Config& config, const Recor
                 {"plan_cycles", r.cycle_seconds.size()},
                 {"plan_median_ms", r.plan_median_ms()},
                 {"plan_max_ms", r.plan_max_ms()},
+                {"plan_total_ms", 1e3 * std::accumulate(r.cycle_seconds.begin(),
+                                                        r.cycle_seconds.end(), 0.0)},
                 {"sim_time_s", m.sim_time},
                 {"wall_time_s", m.wall_time}});
     const auto f = r.failure(cfg.get_positive("bench.goal_margin"));
