@@ -110,6 +110,31 @@ void BM_ScanInsertUpdateWalking(benchmark::State& state) { run_scans(state, 0.4)
 BENCHMARK(BM_ScanInsertUpdateStanding)->Unit(benchmark::kMillisecond)->Iterations(60);
 BENCHMARK(BM_ScanInsertUpdateWalking)->Unit(benchmark::kMillisecond)->Iterations(60);
 
+// The sensor alone (the scan is a hot path): one 19200-ray scan of the course from the standing
+// pose, per error model: 0 ideal (noise_scale 0), 1 kinect, 2 xtion (the default), 3 the noise
+// must-show of issue 22 (xtion with σ = 1 cm constant and 1 % outliers). Time per scan.
+void BM_SensorScan(benchmark::State& state) {
+  Setup s("course");
+  auto p = mapping::DepthSensorParams::from_config(s.cfg);
+  const int mode = static_cast<int>(state.range(0));
+  p.noise_scale = mode == 0 ? 0.0 : 1.0;
+  p.model = mode == 1 ? mapping::DepthSensorParams::Model::kKinect
+                      : mapping::DepthSensorParams::Model::kXtion;
+  if (mode == 3) {
+    p.noise_a = 0.01;
+    p.noise_b = 0.0;
+    p.outlier_fraction = 0.01;
+  }
+  mapping::DepthSensor sensor(p);
+  double t = 0, pts = 0;
+  for (auto _ : state) {
+    pts += sensor.scan(s.world.model(), s.world.data(), s.base, t, s.cloud);
+    t += sensor.period();
+  }
+  state.counters["points"] = pts / state.iterations();
+}
+BENCHMARK(BM_SensorScan)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
+
 // The planner's queries into the sensed map (the CMA-ES cost evaluation reads height() and
 // cost() some 100 times per candidate): after one sweep of the stepping stones, a fixed list of
 // 4096 points in the 1.2 m ahead of the base, ±0.5 m sideways, known and unknown alike.

@@ -27,10 +27,50 @@ sensor:
   pan_frequency_hz: 1.0
   tilt_amplitude_deg: 10.0
   tilt_frequency_hz: 1.0
-  # Axial depth noise sigma(d) = scale (a + b (d - c)^2), m: Nguyen et al. 2012 Kinect model, the
-  # default of elevation_mapping's KinectSensorProcessor (reference/anchors.md B.1).
+  # Depth error model: xtion (the paper's Asus Xtion PRO Live, Sec. VI and Fig. 2) or kinect (the
+  # former model: axial noise along the ray only). docs/mapping.md#sensor-model.
+  model: xtion
+  # Scale of the random noise (axial and lateral); 0 = an ideal sensor (exact depths, every
+  # return, no outliers), for tests.
   noise_scale: 1.0
+  # Axial depth noise sigma(z) = a + b (z - c)^2, m: Nguyen, Izadi & Lovell 2012 ("Modeling Kinect
+  # sensor noise for improved 3D reconstruction and tracking", 3DIMPVT, their fit for incidence
+  # 10-60 deg), the default of elevation_mapping's KinectSensorProcessor (reference/anchors.md
+  # B.1). The Xtion PRO Live has the Kinect's PrimeSense PS1080 depth engine, and Gonzalez-Jorge
+  # et al. 2013 ("Metrological evaluation of Microsoft Kinect and Asus Xtion sensors",
+  # Measurement 46) measured both alike. kinect: on the distance along the ray; xtion: on the
+  # depth z along the optical axis. The noise must-show's "sigma = 1 cm constant" is
+  # noise_abc=[0.01,0,0.4].
   noise_abc: [0.0012, 0.0019, 0.4]
+  # Share of the returns replaced by a depth drawn uniformly in [min_range, max_range] along the
+  # ray (both models). Ours: "a few" (issue 22), 0.1 % = ~19 of 19200 a scan; the noise must-show
+  # uses 0.01.
+  outlier_fraction: 0.001
+  xtion:
+    # Depth camera focal length, px at VGA 640x480 (OpenNI's default for the Xtion/Kinect depth
+    # camera, 570.3), and the projector-camera baseline, m (Khoshelham & Elberink 2012, "Accuracy
+    # and resolution of Kinect depth data for indoor mapping applications", Sensors 12: 7.5 cm).
+    focal_px: 570.3
+    baseline: 0.075
+    # Disparity quantization, px: the PS1080 reports disparity in 1/8 px (Khoshelham & Elberink
+    # 2012), so depth comes in steps dz = z^2 (1/8) / (f b): 2.9 mm at 1 m, 6.6 mm at 1.5 m.
+    disparity_step_px: 0.125
+    # Nguyen 2012's incidence term of the axial noise, k / sqrt(z) theta^2 / (pi/2 - theta)^2, m.
+    noise_angle_k: 0.0001
+    # Lateral noise sigma_L = (l0 + l1 theta / (pi/2 - theta)) z / f, px: Nguyen 2012 (0.8 px and
+    # 0.035 px; their 0.8-0.85 px spread over 10-60 deg).
+    lateral_px: 0.8
+    lateral_angle_px: 0.035
+    # No return beyond this incidence angle (to the surface normal, from the neighbouring
+    # pixels), deg: Nguyen 2012 measured up to ~70-80 deg before the depth image drops out; ours
+    # 75 (a floor 0.65 m below the sensor stays in view to 2.5 m, beyond max_range).
+    grazing_limit_deg: 75.0
+    # Depth discontinuities: a pixel whose depth differs from a 4-neighbour's by more than
+    # edge_jump x its depth (ours: 3 %, what a surface at ~78 deg gives between 160x120 pixels)
+    # returns nothing with probability edge_dropout (ours: the PS1080's correlation window
+    # straddles both surfaces and loses about every other edge pixel).
+    edge_jump: 0.03
+    edge_dropout: 0.5
   seed: 1                   # random seed of the depth noise (ours)
 
 occupancy:
@@ -51,6 +91,11 @@ occupancy:
   change_tolerance: 0.002
   # Running-mean window of a voxel's points. Ours: converges within ~3 scans at 20 Hz.
   max_points_per_voxel: 64
+  # Scans that must hit an occupied voxel before the costmap reads it. Ours: OctoMap marks a
+  # voxel occupied at its first hit, so one outlier (sensor.outlier_fraction) would become a
+  # surface; 2 drops isolated returns, and real surface is hit in ~10 scans of a sweep.
+  # docs/mapping.md#outliers-and-min-hits.
+  min_hits: 2
 
 terrain:
   # Costmap grid, m (paper Sec. III-A, IV-C); area of interest length × width, m (paper Sec. III-A).
@@ -66,6 +111,13 @@ terrain:
   min_pca_points: 10
   # Below this curvature sigma (eq. 1) the height is the local plane at the cell centre. Ours.
   planar_curvature: 0.02
+  # Isolated returns (outliers hit in occupancy.min_hits scans): a voxel is a column's surface only
+  # with at least min_support other occupied voxels within +-pca_radius keys (a plane gives ~24,
+  # a stone's corner ~10; ours), and, as the column's top, with at least top_hit_ratio of the hits
+  # of the voxels up to 2 keys below it (ours: the upper tail of 1 cm depth noise is hit in a few
+  # scans, the surface in nearly every one). docs/mapping.md#outliers-and-min-hits.
+  min_support: 4
+  top_hit_ratio: 0.25
   features:
     height_deviation:
       # Table I (paper): f_flat, f_max (m), T_max. Window half width and resolution, m: ours

@@ -48,6 +48,7 @@ nlohmann::json RunMetrics::to_json() const {
                    {"planner_reached_goal", planner_reached},
                    {"goal_x_m", goal_x},
                    {"com_x_end_m", x_end}};
+  if (!map.is_null()) j["map"] = map;
   return j;
 }
 

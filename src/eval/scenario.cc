@@ -109,7 +109,17 @@ MapStats Scenario::map_stats() const {
   m.scans = pipeline_->scans();
   m.mean_scan_ms = m.scans > 0 ? pipeline_->total_scan_ms() / m.scans : 0.0;
   m.max_scan_ms = pipeline_->max_scan_ms();
+  m.accuracy = mapping::compare_maps(pipeline_->map(), terrain_, &pipeline_->planning_map());
   return m;
+}
+
+nlohmann::json MapStats::to_json() const {
+  nlohmann::json j = mapping::to_json(accuracy);
+  j["scans"] = scans;
+  j["start_scans"] = start_scans;
+  j["mean_scan_ms"] = mean_scan_ms;
+  j["max_scan_ms"] = max_scan_ms;
+  return j;
 }
 
 Scenario::~Scenario() = default;
@@ -204,6 +214,7 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   out.metrics.planner = opt_.planner;
   out.csv = recorder.csv();
   out.map = map_stats();
+  if (pipeline_) out.metrics.map = out.map.to_json();
   return out;
 }
 

@@ -29,6 +29,7 @@ OccupancyMapParams OccupancyMapParams::from_config(const Config& cfg) {
   p.surface_margin = cfg.get<double>(s + "surface_margin");
   p.change_tolerance = cfg.get<double>(s + "change_tolerance");
   p.max_points_per_voxel = cfg.get<int>(s + "max_points_per_voxel");
+  p.min_hits = cfg.get<int>(s + "min_hits");
   const std::string file = cfg.file_of(s + "resolution");
   if (!(p.prob_hit > 0.5 && p.prob_hit < 1.0))
     throw_input_error(file, 0, s + "prob_hit", "must lie in (0.5, 1)");
@@ -41,6 +42,8 @@ OccupancyMapParams OccupancyMapParams::from_config(const Config& cfg) {
                       "clear_distance, surface_margin and change_tolerance must be >= 0");
   if (p.max_points_per_voxel < 1 || p.max_points_per_voxel > 60000)
     throw_input_error(file, 0, s + "max_points_per_voxel", "must lie in [1, 60000]");
+  if (p.min_hits < 1 || p.min_hits > 255)
+    throw_input_error(file, 0, s + "min_hits", "must lie in [1, 255]");
   return p;
 }
 
@@ -154,10 +157,13 @@ void OccupancyMap::apply(Column& c, Voxel& v, bool hit, int kx, int ky) {
   bool changed = occ != static_cast<bool>(v.occupied);
   v.occupied = occ;
   if (!occ && changed) {
-    // The surface left this voxel (a moved obstacle): forget its points.
+    // The surface left this voxel (a moved obstacle): forget its points and hits.
     v.n = 0;
+    v.hits = 0;
     std::fill(std::begin(v.sum), std::end(v.sum), 0.0f);
   }
+  // One more scan hit it; reaching min_hits makes it count for the terrain map (a change).
+  if (hit && v.hits < UINT16_MAX && ++v.hits == p_.min_hits && occ) changed = true;
   if (occ && v.n > 0) {
     const float inv = 1.0f / v.n;
     float d2 = 0;
@@ -249,7 +255,10 @@ void OccupancyMap::insert(const PointCloud& cloud) {
         const int kz = k[2] - kKeyOffset;
         if (kz < c->pass_kz) {
           c->pass_kz = static_cast<int16_t>(kz);
-          if (c->top() == nullptr) mark_changed(*c);
+          // Reported where the terrain map sees no surface (no confirmed voxel): its shadows.
+          bool surface = false;
+          for (int i = 0; i < c->count && !surface; ++i) surface = confirmed(c->v[i]);
+          if (!surface) mark_changed(*c);
         }
         Voxel* v = voxel_of(*c, kz, false);
         if (v == nullptr || !v->occupied || v->hit_stamp == stamp_ || v->free_stamp == stamp_)

@@ -42,6 +42,8 @@ TerrainMapParams TerrainMapParams::from_config(const Config& cfg) {
   p.pca_radius = cfg.get<int>(s + "pca_radius");
   p.min_pca_points = cfg.get<int>(s + "min_pca_points");
   p.planar_curvature = cfg.get<double>(s + "planar_curvature");
+  p.min_support = cfg.get<int>(s + "min_support");
+  p.top_hit_ratio = cfg.get<double>(s + "top_hit_ratio");
   auto& c = p.cost;
   const std::string f = s + "features.";
   c.height_deviation.cost = {cfg.get<double>(f + "height_deviation.flat"),
@@ -72,6 +74,9 @@ TerrainMapParams TerrainMapParams::from_config(const Config& cfg) {
   if (p.pca_radius < 1 || p.pca_radius > 4)
     throw_input_error(file, 0, s + "pca_radius", "must lie in [1, 4]");
   if (p.min_pca_points < 3) throw_input_error(file, 0, s + "min_pca_points", "must be >= 3");
+  if (p.min_support < 0) throw_input_error(file, 0, s + "min_support", "must be >= 0");
+  if (!(p.top_hit_ratio >= 0 && p.top_hit_ratio <= 1))
+    throw_input_error(file, 0, s + "top_hit_ratio", "must lie in [0, 1]");
   if (p.behind < 0 || p.behind > p.length)
     throw_input_error(file, 0, s + "behind", "must lie in [0, length]");
   if (c.drop_window < 0) throw_input_error(file, 0, f + "drop.window", "must be >= 0");
@@ -105,6 +110,7 @@ TerrainMap::TerrainMap(const TerrainMapParams& p)
 void TerrainMap::clear_cell(size_t s) {
   for (auto& l : layers_) l[s] = kNaN;
   cells_[s].count = 0;
+  cells_[s].top = cells_[s].low = -1;
   cells_[s].pass_kz = OccupancyMap::kNoPass;
 }
 
@@ -181,15 +187,17 @@ void TerrainMap::for_each_near(int ix, int iy, int r, F&& f) const {
 void TerrainMap::load_column(const OccupancyMap& map, int ix, int iy) {
   CellVoxels& c = cells_[storage(ix, iy)];
   c.count = 0;
+  c.top = c.low = -1;
   c.pass_kz = OccupancyMap::kNoPass;
   const OccupancyMap::Column* col = map.column(ix, iy);
   if (col == nullptr) return;
   c.pass_kz = col->pass_kz;
   for (int i = 0; i < col->count && c.count < kCellVoxels; ++i) {
     const OccupancyMap::Voxel& v = col->v[i];
-    if (!v.occupied) continue;
+    if (!map.confirmed(v)) continue;
     const Vec3 m = v.mean(map.resolution(), ix, iy);
     c.kz[c.count] = v.kz;
+    c.hits[c.count] = v.hits;
     c.p[c.count][0] = static_cast<float>(m.x());
     c.p[c.count][1] = static_cast<float>(m.y());
     c.p[c.count][2] = static_cast<float>(m.z());
@@ -197,14 +205,58 @@ void TerrainMap::load_column(const OccupancyMap& map, int ix, int iy) {
   }
 }
 
+int TerrainMap::support(int ix, int iy, int kz, int enough) const {
+  // Occupied voxels within ±pca_radius keys of (ix, iy, kz), the voxel itself excluded; stops
+  // counting at `enough`.
+  const int r = p_.pca_radius;
+  int n = -1;
+  for (int dy = -r; dy <= r && n < enough; ++dy) {
+    const int y = iy + dy;
+    if (y < oy_ || y >= oy_ + ny_) continue;
+    for (int dx = -r; dx <= r && n < enough; ++dx) {
+      const int x = ix + dx;
+      if (x < ox_ || x >= ox_ + nx_) continue;
+      const CellVoxels& nb = cells_[storage(x, y)];
+      for (int i = 0; i < nb.count; ++i) {
+        const int dz = nb.kz[i] - kz;
+        if (dz > r) continue;
+        if (dz < -r) break;  // sorted highest first
+        ++n;
+      }
+    }
+  }
+  return n;
+}
+
+void TerrainMap::find_surface(int ix, int iy) {
+  // The column's surface: the highest voxel with support whose hits are not a tail of the
+  // voxels just below it, and the lowest supported voxel (the drop test's second level).
+  CellVoxels& c = cells_[storage(ix, iy)];
+  c.top = c.low = -1;
+  const int need = p_.min_support;
+  for (int i = 0; i < c.count && c.top < 0; ++i) {
+    int below = 0;
+    for (int j = i + 1; j < c.count && c.kz[j] >= c.kz[i] - 2; ++j)
+      below = std::max<int>(below, c.hits[j]);
+    if (c.hits[i] < p_.top_hit_ratio * below) continue;
+    if (need > 0 && support(ix, iy, c.kz[i], need) < need) continue;
+    c.top = static_cast<int8_t>(i);
+  }
+  if (c.top < 0) return;
+  for (int i = c.count - 1; i >= c.top && c.low < 0; --i)
+    if (need == 0 || i == c.top || support(ix, iy, c.kz[i], need) >= need)
+      c.low = static_cast<int8_t>(i);
+}
+
 void TerrainMap::compute_pca(int ix, int iy) {
   const size_t s = storage(ix, iy);
+  find_surface(ix, iy);
   const CellVoxels& c = cells_[s];
   auto unknown_normal = [&] {
     ref(Layer::kNormalX, s) = ref(Layer::kNormalY, s) = ref(Layer::kNormalZ, s) = kNaN;
     ref(Layer::kCurvature, s) = ref(Layer::kSlope, s) = kNaN;
   };
-  if (c.count == 0) {
+  if (c.top < 0) {
     ref(Layer::kHeight, s) = kNaN;
     unknown_normal();
     return;
@@ -212,8 +264,8 @@ void TerrainMap::compute_pca(int ix, int iy) {
   // Neighbourhood (Sec. III-A): occupied voxels within ±r keys of the top voxel, as mean points
   // relative to the top voxel's (numerically benign sums).
   const int r = p_.pca_radius;
-  const int kz0 = c.kz[0];
-  const Vec3 p0(c.p[0][0], c.p[0][1], c.p[0][2]);
+  const int kz0 = c.kz[c.top];
+  const Vec3 p0(c.p[c.top][0], c.p[c.top][1], c.p[c.top][2]);
   Vec3 sum = Vec3::Zero();
   Mat3 sq = Mat3::Zero();
   int n = 0;
@@ -292,7 +344,7 @@ void TerrainMap::compute_cost(int ix, int iy) {
       hi = std::max(hi, v);
       // The column's lowest surface too (highest first: the last voxel's mean z).
       const CellVoxels& nb = cells_[storage(x, y)];
-      if (cp.drop_lowest_voxel && nb.count > 0) lo = std::min(lo, nb.p[nb.count - 1][2]);
+      if (cp.drop_lowest_voxel && nb.low >= 0) lo = std::min(lo, nb.p[nb.low][2]);
     }
     if (std::abs(dx) <= hd_radius_ && std::abs(dy) <= hd_radius_ && dx % hd_step_ == 0 &&
         dy % hd_step_ == 0)
@@ -416,6 +468,7 @@ void TerrainMap::fill_from_model(const terrain::TerrainModel& model) {
       for (int kz = top; kz >= bottom && c.count < kCellVoxels; --kz) {
         const float z = kz == top ? h : std::clamp(static_cast<float>((kz + 0.5) * res_), low, h);
         c.kz[c.count] = static_cast<int16_t>(kz);
+        c.hits[c.count] = UINT16_MAX;
         c.p[c.count][0] = static_cast<float>(cc.x());
         c.p[c.count][1] = static_cast<float>(cc.y());
         c.p[c.count][2] = z;

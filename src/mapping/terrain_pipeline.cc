@@ -119,7 +119,9 @@ int TerrainPipeline::initialize_floor(const FootArray<Vec3>& contacts, const Pos
       const double x = o.x() + c * u - s * v, y = o.y() + s * u + c * v;
       cloud_.points.emplace_back(x, y, plane[0] + plane[1] * x + plane[2] * y);
     }
-  occ_.insert(cloud_);
+  // As often as a voxel must be hit to count (occupancy.min_hits): the floor is known, not an
+  // isolated return.
+  for (int k = 0; k < occ_.params().min_hits; ++k) occ_.insert(cloud_);
   map_.move_to(base.position.x(), base.position.y());
   map_.update(occ_);
   return static_cast<int>(cloud_.points.size());

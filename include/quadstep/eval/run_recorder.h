@@ -49,6 +49,8 @@ struct RunMetrics {
   bool course_judged = false, crossed = false, planner_reached = false;
   double goal_x = 0, x_end = 0;
   std::string course_result;
+  // The sensed map's figures (eval::MapStats::to_json) on map = "sensed"; null (left out) else.
+  nlohmann::json map;
 
   nlohmann::json to_json() const;
 };

@@ -21,6 +21,7 @@
 #include "quadstep/control/controller.h"
 #include "quadstep/core/config.h"
 #include "quadstep/eval/run_recorder.h"
+#include "quadstep/mapping/map_accuracy.h"
 #include "quadstep/plan/reference_source.h"
 #include "quadstep/planners/scripted_crawl.h"
 #include "quadstep/robot/robot_model.h"
@@ -50,6 +51,9 @@ struct MapStats {
   int start_scans = 0;  // while standing at the start, before the first plan
   int scans = 0;        // all of them, the start's included
   double mean_scan_ms = 0.0, max_scan_ms = 0.0;  // wall time of sense + insert + update
+  // The map at the end against the exact terrain, in the planner's view (mapping/map_accuracy.h).
+  mapping::MapComparison accuracy;
+  nlohmann::json to_json() const;  // the metrics.json "map" block
 };
 
 struct ScenarioResult {

@@ -42,6 +42,9 @@ struct OccupancyMapParams {
   double surface_margin = 0.03;     // [m] vertical: no clearing this close above the hit
   double change_tolerance = 0.002;  // [m] a smaller move of a voxel mean is not a change
   int max_points_per_voxel = 64;    // running-mean window of a voxel's points
+  // Scans that must have hit an occupied voxel before the terrain map reads it (outliers: an
+  // isolated return hits one voxel in one scan; OctoMap marks it occupied at its first hit).
+  int min_hits = 2;
 
   // Reads mapping.occupancy.*.
   static OccupancyMapParams from_config(const Config& cfg);
@@ -57,6 +60,7 @@ class OccupancyMap {
     int16_t kz = 0;  // OctoMap z key minus kKeyOffset
     uint16_t n = 0;  // points in the running mean
     uint8_t occupied = 0;
+    uint16_t hits = 0;  // scans that hit it (saturating), reset when it turns free
     uint32_t hit_stamp = 0, free_stamp = 0;
     float sum[3] = {0, 0, 0};       // running sums of the points (relative to the voxel centre)
     float reported[3] = {0, 0, 0};  // mean at the last reported change
@@ -95,6 +99,10 @@ class OccupancyMap {
   static int column_iy(uint32_t key) { return static_cast<int>(key & 0xffff) - kKeyOffset; }
 
   // The OctoMap tree with its inner nodes up to date (e.g. to write a .bt file).
+  // Whether the terrain map reads a voxel: occupied, and hit in at least min_hits scans.
+  bool confirmed(const Voxel& v) const { return v.occupied && v.hits >= p_.min_hits; }
+  const OccupancyMapParams& params() const { return p_; }
+
   const octomap::OcTree& tree();
   bool occupied_in_tree(const Vec3& p) const;
 

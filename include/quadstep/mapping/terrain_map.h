@@ -66,6 +66,12 @@ struct TerrainMapParams {
   int pca_radius = 2;              // [keys] ±2 in x, y, z (terrain-server: 5×5×5 neighbours)
   int min_pca_points = 10;         // fewer neighbours: no normal (the cell's slope is unknown)
   double planar_curvature = 0.02;  // below this σ the height comes from the local plane
+  // Isolated returns (outliers that reached occupancy.min_hits): a voxel is a column's surface
+  // only with at least min_support other occupied voxels within ±pca_radius keys around it,
+  // and, as the top, with at least top_hit_ratio of the hits of the voxels up to two keys below
+  // it (the upper tail of the depth noise is hit in few scans; the surface in every one).
+  int min_support = 4;
+  double top_hit_ratio = 0.25;
 
   struct CostParams {
     // Table I rows; min_allowed_height of the authors' IJRR terrain_map.yaml.
@@ -170,6 +176,8 @@ class TerrainMap final : public terrain::TerrainModel {
   static constexpr int kCellVoxels = OccupancyMap::kMaxVoxelsPerColumn;
   struct CellVoxels {
     int8_t count = 0;
+    int8_t top = -1, low = -1;  // the surface: supported top and lowest voxel (-1: none)
+    uint16_t hits[kCellVoxels];
     int16_t pass_kz = OccupancyMap::kNoPass;  // the column's lowest ray-crossed voxel
     int16_t kz[kCellVoxels];
     float p[kCellVoxels][3];
@@ -189,6 +197,8 @@ class TerrainMap final : public terrain::TerrainModel {
   template <typename F>
   void for_each_near(int ix, int iy, int r, F&& f) const;
   void load_column(const OccupancyMap& map, int ix, int iy);
+  int support(int ix, int iy, int kz, int enough) const;
+  void find_surface(int ix, int iy);
   void compute_pca(int ix, int iy);
   void compute_cost(int ix, int iy);
   void recompute(std::span<const Eigen::Vector2i> dirty);
