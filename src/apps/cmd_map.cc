@@ -37,6 +37,7 @@ struct MapOptions {
   std::string instances = "1..10";
   bool approach = false;
   double speed = 0.08;
+  double reach = 1.2;
   double scan_time = 2.0;
   std::string out_dir;
   std::string config_dir;
@@ -123,7 +124,12 @@ TerrainFigures map_terrain(const MapOptions& opt, const Config& cfg, const std::
   const long points = pipeline.points();
   if (ms.empty()) throw_input_error("--scan-time", 0, "", "too short for one scan");
   TerrainFigures f;
-  f.standing = mapping::compare_maps(map, spec, &pipeline.planning_map());
+  // The standing map within the planner's reach of the base (beyond it a single sweep still
+  // leaves cheap rims that the nearer scans price).
+  mapping::MapAccuracyParams near;
+  near.center = base.position.head<2>();
+  near.range = opt.reach;
+  f.standing = mapping::compare_maps(map, spec, &pipeline.planning_map(), near);
 
   std::vector<double> sorted = ms;
   std::sort(sorted.begin(), sorted.end());
@@ -132,7 +138,7 @@ TerrainFigures map_terrain(const MapOptions& opt, const Config& cfg, const std::
               static_cast<double>(points) / ms.size(), result.metrics.fell ? "true" : "false");
   std::printf("scan + insert + update: median %.1f ms, max %.1f ms\n", sorted[sorted.size() / 2],
               sorted.back());
-  print_comparison("standing map (planner's view)", f.standing);
+  print_comparison("standing map within --reach (planner's view)", f.standing);
 
   if (pictures) {
     // The exact terrain's layers over the same area, the oracle.
@@ -185,6 +191,11 @@ void add_map_command(CLI::App& app) {
                 "After the standing scan, carry the sensor along the course to the goal (one "
                 "scan per mapping.loop.scan_period, no walking) and compare the whole course");
   cmd->add_option("--speed", opt.speed, "Speed of the approach, m/s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--reach", opt.reach,
+                  "The standing map's figures over the cells within this of the base, m (the "
+                  "planner's reach: two cycles of footholds)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--scan-time", opt.scan_time, "Simulated seconds of scanning (the sweep is 1 Hz)")

@@ -35,13 +35,17 @@ nlohmann::json to_json(const MapComparison& c) {
 MapComparison compare_maps(const TerrainMap& sensed, const terrain::TerrainModel& exact,
                            const terrain::TerrainModel* planning, const MapAccuracyParams& p) {
   MapComparison r;
-  r.height = height_accuracy(sensed, exact, p.height_tol);
   const double res = sensed.resolution();
+  std::vector<double> err;
   auto exact_edge = [&](const Vec2& c) { return exact.cost(c.x(), c.y()) >= p.edge_cost; };
   for (int iy = sensed.origin_iy(); iy < sensed.origin_iy() + sensed.ny(); ++iy)
     for (int ix = sensed.origin_ix(); ix < sensed.origin_ix() + sensed.nx(); ++ix) {
-      if (!std::isfinite(sensed.at(Layer::kHeight, ix, iy))) continue;
+      const float h = sensed.at(Layer::kHeight, ix, iy);
+      if (!std::isfinite(h)) continue;
       const Vec2 c = sensed.cell_center(ix, iy);
+      if ((c - p.center).norm() > p.range) continue;
+      const double he = exact.height(c.x(), c.y());
+      if (std::isfinite(he)) err.push_back(std::abs(h - he));
       const double e = exact.cost(c.x(), c.y());
       const double s = planning ? planning->cost(c.x(), c.y()) : sensed.at(Layer::kCost, ix, iy);
       ++r.cost_cells;
@@ -60,6 +64,7 @@ MapComparison compare_maps(const TerrainMap& sensed, const terrain::TerrainModel
       ++(near ? r.cheaper.near_edge : r.cheaper.other);
     }
   r.cost_fraction = r.cost_cells > 0 ? static_cast<double>(r.cost_close) / r.cost_cells : 0.0;
+  r.height = height_errors(err, p.height_tol);
   return r;
 }
 

@@ -198,6 +198,7 @@ void TerrainMap::load_column(const OccupancyMap& map, int ix, int iy) {
     const Vec3 m = v.mean(map.resolution(), ix, iy);
     c.kz[c.count] = v.kz;
     c.hits[c.count] = v.hits;
+    c.n[c.count] = v.n;
     c.p[c.count][0] = static_cast<float>(m.x());
     c.p[c.count][1] = static_cast<float>(m.y());
     c.p[c.count][2] = static_cast<float>(m.z());
@@ -266,6 +267,13 @@ void TerrainMap::compute_pca(int ix, int iy) {
   const int r = p_.pca_radius;
   const int kz0 = c.kz[c.top];
   const Vec3 p0(c.p[c.top][0], c.p[c.top][1], c.p[c.top][2]);
+  // The surface's mean z: the points of the top voxel and of the one right below it, weighted by
+  // their counts. A surface near a voxel boundary splits its noisy points between the two, and
+  // the top voxel alone holds the upper half (with σ = 1 cm, 2.4 cm high on gap25's floor).
+  double surface_z = p0.z();
+  if (const int b = c.top + 1; b < c.count && c.kz[b] == kz0 - 1 && c.n[c.top] + c.n[b] > 0)
+    surface_z = (c.n[c.top] * p0.z() + c.n[b] * static_cast<double>(c.p[b][2])) /
+                (c.n[c.top] + c.n[b]);
   Vec3 sum = Vec3::Zero();
   Mat3 sq = Mat3::Zero();
   int n = 0;
@@ -282,7 +290,7 @@ void TerrainMap::compute_pca(int ix, int iy) {
     }
   });
   if (n < p_.min_pca_points) {
-    ref(Layer::kHeight, s) = static_cast<float>(p0.z());
+    ref(Layer::kHeight, s) = static_cast<float>(surface_z);
     unknown_normal();
     return;
   }
@@ -301,8 +309,8 @@ void TerrainMap::compute_pca(int ix, int iy) {
   ref(Layer::kCurvature, s) = static_cast<float>(sigma);
   ref(Layer::kSlope, s) = static_cast<float>(std::acos(std::clamp(nrm.z(), -1.0, 1.0)));
   // Height: on a planar patch the fitted plane at the cell centre (sub-voxel, and free of the
-  // in-column offset on slopes); elsewhere (edges) the top voxel's mean z.
-  double h = p0.z();
+  // in-column offset on slopes); elsewhere (edges) the surface's mean z.
+  double h = surface_z;
   if (sigma < p_.planar_curvature && nrm.z() > 0.3) {
     const Vec3 m = p0 + mu;
     const Vec2 cc = cell_center(ix, iy);
@@ -469,6 +477,7 @@ void TerrainMap::fill_from_model(const terrain::TerrainModel& model) {
         const float z = kz == top ? h : std::clamp(static_cast<float>((kz + 0.5) * res_), low, h);
         c.kz[c.count] = static_cast<int16_t>(kz);
         c.hits[c.count] = UINT16_MAX;
+        c.n[c.count] = kz == top ? 1 : 0;  // the riser's voxels do not move the surface
         c.p[c.count][0] = static_cast<float>(cc.x());
         c.p[c.count][1] = static_cast<float>(cc.y());
         c.p[c.count][2] = z;
@@ -551,9 +560,21 @@ bool TerrainMap::known(double x, double y) const {
   return std::isfinite(value(Layer::kHeight, x, y));
 }
 
+MapAccuracy height_errors(std::vector<double> err, double tol) {
+  MapAccuracy a;
+  a.seen = static_cast<int>(err.size());
+  if (err.empty()) return a;
+  a.within_tol =
+      static_cast<int>(std::count_if(err.begin(), err.end(), [tol](double e) { return e <= tol; }));
+  a.fraction = static_cast<double>(a.within_tol) / a.seen;
+  std::sort(err.begin(), err.end());
+  a.median_error = err[err.size() / 2];
+  a.p95_error = err[std::min(err.size() - 1, static_cast<size_t>(0.95 * err.size()))];
+  return a;
+}
+
 MapAccuracy height_accuracy(const TerrainMap& sensed, const terrain::TerrainModel& exact,
                             double tol) {
-  MapAccuracy a;
   std::vector<double> err;
   for (int iy = sensed.origin_iy(); iy < sensed.origin_iy() + sensed.ny(); ++iy)
     for (int ix = sensed.origin_ix(); ix < sensed.origin_ix() + sensed.nx(); ++ix) {
@@ -564,15 +585,7 @@ MapAccuracy height_accuracy(const TerrainMap& sensed, const terrain::TerrainMode
       if (!std::isfinite(e)) continue;
       err.push_back(std::abs(h - e));
     }
-  a.seen = static_cast<int>(err.size());
-  if (err.empty()) return a;
-  a.within_tol =
-      static_cast<int>(std::count_if(err.begin(), err.end(), [tol](double e) { return e <= tol; }));
-  a.fraction = static_cast<double>(a.within_tol) / a.seen;
-  std::sort(err.begin(), err.end());
-  a.median_error = err[err.size() / 2];
-  a.p95_error = err[std::min(err.size() - 1, static_cast<size_t>(0.95 * err.size()))];
-  return a;
+  return height_errors(std::move(err), tol);
 }
 
 }  // namespace quadstep::mapping

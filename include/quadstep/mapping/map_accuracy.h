@@ -11,6 +11,7 @@
 // scans (eval::Scenario, map = "sensed").
 #include <mujoco/mujoco.h>
 
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "quadstep/mapping/terrain_map.h"
@@ -24,6 +25,9 @@ struct MapAccuracyParams {
   double cost_tol = 0.1;      // "within 0.1 of the exact cost"
   double cheaper = 0.2;       // "cheaper than the exact map by more than 0.2"
   double edge_cost = 0.8;     // exact cost from which a cell is an edge or gap cell
+  // Only the cells within `range` of `center` (e.g. the planner's reach from the base).
+  Vec2 center = Vec2::Zero();
+  double range = std::numeric_limits<double>::infinity();
 };
 
 // Cells whose sensed cost is below the exact cost by more than `cheaper`, split by the exact

@@ -12,9 +12,12 @@
 //    σ = λ0 / (λ0 + λ1 + λ2) (eq. 1), slope = acos(n_z).
 //  - height: the top occupied voxel. 2 cm voxels, 1 cm (better) in z: each voxel keeps the
 //    running mean of the points that fell in it, so the height is the mean z of the surface
-//    points, not the voxel centre; where the neighbourhood is planar (σ < planar_curvature) the
-//    height is the PCA plane evaluated at the cell centre, which also removes the offset of a
-//    sloped surface inside one column.
+//    points (of the top voxel and the one right below it, weighted by their point counts: a
+//    noisy surface at a voxel boundary splits between the two), not the voxel centre; where the
+//    neighbourhood is planar (σ < planar_curvature) the height is the PCA plane evaluated at the
+//    cell centre, which also removes the offset of a sloped surface inside one column. Only
+//    voxels hit in occupancy.min_hits scans count, and the top must have min_support
+//    neighbours and top_hit_ratio of the hits below it (outliers, the noise's upper tail).
 //  - height_deviation: the Table I feature, the mean |h - h̄| over a ±0.06 m window
 //    (terrain::height_deviation; config/mapping.yaml says why not the authors' ±0.12).
 //  - cost_height_deviation, cost_slope: the piecewise log barrier of Sec. III-A with Table I.
@@ -178,6 +181,7 @@ class TerrainMap final : public terrain::TerrainModel {
     int8_t count = 0;
     int8_t top = -1, low = -1;  // the surface: supported top and lowest voxel (-1: none)
     uint16_t hits[kCellVoxels];
+    uint16_t n[kCellVoxels];  // points in the voxel's mean (the surface height's weights)
     int16_t pass_kz = OccupancyMap::kNoPass;  // the column's lowest ray-crossed voxel
     int16_t kz[kCellVoxels];
     float p[kCellVoxels][3];
@@ -231,5 +235,7 @@ struct MapAccuracy {
 };
 MapAccuracy height_accuracy(const TerrainMap& sensed, const terrain::TerrainModel& exact,
                             double tol = 0.01);
+// The same figures from a list of absolute height errors [m].
+MapAccuracy height_errors(std::vector<double> err, double tol);
 
 }  // namespace quadstep::mapping
