@@ -9,7 +9,6 @@
 
 #include "mapping/mapping_test_util.h"
 #include "quadstep/core/config.h"
-#include "quadstep/core/error.h"
 #include "support/alloc_counter.h"
 
 namespace quadstep::mapping {
@@ -240,8 +239,8 @@ TEST(DepthSensor, XtionModelIsSeededAndAllocatesNothingAfterWarmUp) {
   EXPECT_EQ(allocs, 0);
 }
 
-// Config: the model is selectable, the noise must-show of issue 22 (σ = 1 cm constant depth noise
-// and 1 % outliers) is two overrides, and bad values are input errors.
+// Config: the model is selectable and the noise must-show of issue 22 (σ = 1 cm constant depth
+// noise and 1 % outliers) is two overrides (bad values: MappingConfig.BadValuesAreInputErrors).
 TEST(DepthSensor, ModelAndNoiseFromConfig) {
   Config cfg = Config::load_default();
   for (const char* set : {"mapping.sensor.model=kinect", "mapping.sensor.noise_abc=[0.01,0,0.4]",
@@ -252,22 +251,6 @@ TEST(DepthSensor, ModelAndNoiseFromConfig) {
   EXPECT_EQ(p.noise_a, 0.01);
   EXPECT_EQ(p.noise_b, 0.0);
   EXPECT_EQ(p.outlier_fraction, 0.01);
-  for (const char* set :
-       {"mapping.sensor.model=realsense", "mapping.sensor.outlier_fraction=1.5",
-        "mapping.sensor.xtion.edge_dropout=-0.1", "mapping.sensor.xtion.grazing_limit_deg=95",
-        "mapping.sensor.xtion.baseline=0", "mapping.occupancy.min_hits=0",
-        "mapping.terrain.min_support=-1", "mapping.terrain.top_hit_ratio=2"}) {
-    Config bad = Config::load_default();
-    bad.set(set);
-    EXPECT_THROW(
-        {
-          DepthSensorParams::from_config(bad);
-          OccupancyMapParams::from_config(bad);
-          TerrainMapParams::from_config(bad);
-        },
-        InputError)
-        << set;
-  }
 }
 
 }  // namespace
