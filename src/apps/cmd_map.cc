@@ -3,12 +3,12 @@
 // the closed loop, then written as pictures (height, cost, slope: the paper's Fig. 4/8/12 views)
 // and compared with the exact terrain.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -18,12 +18,12 @@
 #include "quadstep/core/paths.h"
 #include "quadstep/eval/family_suite.h"
 #include "quadstep/eval/scenario.h"
-#include "quadstep/mapping/map_accuracy.h"
-#include "quadstep/terrain/terrain_family.h"
 #include "quadstep/mapping/depth_sensor.h"
+#include "quadstep/mapping/map_accuracy.h"
 #include "quadstep/mapping/occupancy_map.h"
 #include "quadstep/mapping/terrain_map.h"
 #include "quadstep/mapping/terrain_pipeline.h"
+#include "quadstep/terrain/terrain_family.h"
 #include "quadstep/viz/grid_image.h"
 
 namespace quadstep::apps {
@@ -157,9 +157,9 @@ TerrainFigures map_terrain(const MapOptions& opt, const Config& cfg, const std::
     const terrain::TerrainModel& exact = spec;
     const double ground = exact.height(base.position.x(), base.position.y());
     const double stand = base.position.z() - (std::isfinite(ground) ? ground : 0.0);
-    const int n = mapping::scan_approach(pipeline, scenario.world().model(),
-                                         scenario.world().data(), exact, base, stand,
-                                         spec.goal().x(), opt.speed, loop_period, t_end);
+    const int n =
+        mapping::scan_approach(pipeline, scenario.world().model(), scenario.world().data(), exact,
+                               base, stand, spec.goal().x(), opt.speed, loop_period, t_end);
     const mapping::TerrainMap course =
         mapping::course_map(pipeline.occupancy(), pp.terrain, spec.start().x - 1.0,
                             spec.goal().x() + 0.5, spec.start().y - 1.25, spec.start().y + 1.25);
@@ -219,8 +219,10 @@ void add_map_command(CLI::App& app) {
     }
     // Families: every instance, the counts summed per family.
     const std::vector<std::uint64_t> ids = eval::parse_instances(opt.instances, "--instances");
-    nlohmann::json out = {{"instances", opt.instances}, {"approach", opt.approach},
-                          {"sets", opt.sets}, {"families", nlohmann::json::array()}};
+    nlohmann::json out = {{"instances", opt.instances},
+                          {"approach", opt.approach},
+                          {"sets", opt.sets},
+                          {"families", nlohmann::json::array()}};
     struct Row {
       std::string name;
       mapping::MapComparison standing, course;
@@ -238,7 +240,8 @@ void add_map_command(CLI::App& app) {
         const TerrainFigures f = map_terrain(opt, cfg, file.string(), false);
         row.standing.add(f.standing);
         row.course.add(f.course);
-        per.push_back({{"instance", in.name}, {"standing", mapping::to_json(f.standing)},
+        per.push_back({{"instance", in.name},
+                       {"standing", mapping::to_json(f.standing)},
                        {"course", mapping::to_json(f.course)}});
       }
       out["families"].push_back({{"family", row.name},
@@ -250,13 +253,13 @@ void add_map_command(CLI::App& app) {
     std::printf("\n%-9s %-9s %9s %7s %9s %10s %10s %8s\n", "family", "map", "seen", "<=1cm",
                 "cost<=0.1", "edge cells", "cheap edge", "near/oth");
     for (const Row& r : rows)
-      for (const auto& [what, c] : {std::pair<const char*, const mapping::MapComparison&>{
-                                        "standing", r.standing},
-                                    {"course", r.course}}) {
+      for (const auto& [what, c] :
+           {std::pair<const char*, const mapping::MapComparison&>{"standing", r.standing},
+            {"course", r.course}}) {
         if (c.cost_cells == 0) continue;
         std::printf("%-9s %-9s %9d %6.1f%% %8.1f%% %10d %10d %4d/%d\n", r.name.c_str(), what,
-                    c.height.seen, 100.0 * c.height.fraction, 100.0 * c.cost_fraction,
-                    c.edge_cells, c.cheaper.edge, c.cheaper.near_edge, c.cheaper.other);
+                    c.height.seen, 100.0 * c.height.fraction, 100.0 * c.cost_fraction, c.edge_cells,
+                    c.cheaper.edge, c.cheaper.near_edge, c.cheaper.other);
       }
     write_file_atomic(dir / "accuracy.json", out.dump(2) + "\n");
     std::printf("wrote %s/accuracy.json\n", opt.out_dir.c_str());

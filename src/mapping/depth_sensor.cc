@@ -81,7 +81,8 @@ DepthSensorParams DepthSensorParams::from_config(const Config& cfg) {
   if (p.noise_scale < 0) bad("noise_scale", "must be >= 0");
   if (!(p.outlier_fraction >= 0 && p.outlier_fraction <= 1))
     bad("outlier_fraction", "must lie in [0, 1]");
-  if (!(p.edge_dropout >= 0 && p.edge_dropout <= 1)) bad("xtion.edge_dropout", "must lie in [0, 1]");
+  if (!(p.edge_dropout >= 0 && p.edge_dropout <= 1))
+    bad("xtion.edge_dropout", "must lie in [0, 1]");
   if (!(p.grazing_limit <= std::numbers::pi / 2)) bad("xtion.grazing_limit_deg", "must be <= 90°");
   if (p.disparity_step_px < 0 || p.noise_angle_k < 0 || p.lateral_px < 0 || p.lateral_angle_px < 0)
     bad("xtion", "disparity_step_px, noise_angle_k, lateral_px, lateral_angle_px must be >= 0");
@@ -180,9 +181,12 @@ void DepthSensor::incidence(int i, double& theta, bool& edge) const {
   };
   auto tangent = [&](int lo, int hi, bool has_lo, bool has_hi, Vec3& t) {
     const bool a = has_lo && usable(lo), b = has_hi && usable(hi);
-    if (a && b) t = dirs_[hi] * dist_[hi] - dirs_[lo] * dist_[lo];
-    else if (b) t = dirs_[hi] * dist_[hi] - pi;
-    else if (a) t = pi - dirs_[lo] * dist_[lo];
+    if (a && b)
+      t = dirs_[hi] * dist_[hi] - dirs_[lo] * dist_[lo];
+    else if (b)
+      t = dirs_[hi] * dist_[hi] - pi;
+    else if (a)
+      t = pi - dirs_[lo] * dist_[lo];
     return a || b;
   };
   Vec3 tu, tv;

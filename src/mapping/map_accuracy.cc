@@ -97,8 +97,8 @@ int scan_approach(TerrainPipeline& pipe, const mjModel* m, const mjData* d,
   return scans;
 }
 
-TerrainMap course_map(const OccupancyMap& occ, TerrainMapParams p, double x0, double x1,
-                      double y0, double y1) {
+TerrainMap course_map(const OccupancyMap& occ, TerrainMapParams p, double x0, double x1, double y0,
+                      double y1) {
   p.length = std::max(p.length, x1 - x0);
   p.width = std::max(p.width, y1 - y0);
   TerrainMap map(p);

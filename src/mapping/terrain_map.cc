@@ -272,8 +272,8 @@ void TerrainMap::compute_pca(int ix, int iy) {
   // the top voxel alone holds the upper half (with σ = 1 cm, 2.4 cm high on gap25's floor).
   double surface_z = p0.z();
   if (const int b = c.top + 1; b < c.count && c.kz[b] == kz0 - 1 && c.n[c.top] + c.n[b] > 0)
-    surface_z = (c.n[c.top] * p0.z() + c.n[b] * static_cast<double>(c.p[b][2])) /
-                (c.n[c.top] + c.n[b]);
+    surface_z =
+        (c.n[c.top] * p0.z() + c.n[b] * static_cast<double>(c.p[b][2])) / (c.n[c.top] + c.n[b]);
   Vec3 sum = Vec3::Zero();
   Mat3 sq = Mat3::Zero();
   int n = 0;

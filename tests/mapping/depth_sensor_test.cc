@@ -36,7 +36,8 @@ std::vector<double> depths(const DepthSensor& s, const Pose& base, double t,
                            const PointCloud& cloud) {
   const Pose sp = s.sensor_pose(base, t);
   std::vector<double> z;
-  for (const Vec3& q : cloud.points) z.push_back((sp.orientation.inverse() * (q - sp.position)).x());
+  for (const Vec3& q : cloud.points)
+    z.push_back((sp.orientation.inverse() * (q - sp.position)).x());
   return z;
 }
 

@@ -94,8 +94,9 @@ Figures scan_instance(const TerrainSpec& t, std::uint32_t seed, bool approach) {
       const double e = t.cost(c.x(), c.y()), v = view.cost(c.x(), c.y());
       if (e < 0.8 || v >= e - 0.2) continue;
       ++shown;
-      std::printf("  cheaper edge cell (%.2f, %.2f): sensed %.2f (height %.3f), exact %.2f (%.3f)\n",
-                  c.x(), c.y(), v, course.height(c.x(), c.y()), e, t.height(c.x(), c.y()));
+      std::printf(
+          "  cheaper edge cell (%.2f, %.2f): sensed %.2f (height %.3f), exact %.2f (%.3f)\n", c.x(),
+          c.y(), v, course.height(c.x(), c.y()), e, t.height(c.x(), c.y()));
     }
   return f;
 }
@@ -103,10 +104,11 @@ Figures scan_instance(const TerrainSpec& t, std::uint32_t seed, bool approach) {
 // Instances 1 of the gap, stones and stairs families (a gap stepping down or up, stones at random
 // heights and yaws, stairs of other risers), at each noise seed: from the standing start, within
 // the planner's reach, no edge or gap cell is priced more than 0.2 below its exact cost; along
-// the approach (first noise seed) the heights stay within 1 cm. (The whole course after the approach is not held to
-// 0 cheaper edge cells: measured at seeds 1-6, stones_s1 has 1, a stone corner at (1.21, 0.33),
-// and stairs_s1 11-39, the top landing's side edge at y -0.63, where the ground beyond the edge
-// is never seen and no ray crosses it below the surface: docs/mapping.md#map-accuracy.)
+// the approach (first noise seed) the heights stay within 1 cm. (The whole course after the
+// approach is not held to 0 cheaper edge cells: measured at seeds 1-6, stones_s1 has 1, a stone
+// corner at (1.21, 0.33), and stairs_s1 11-39, the top landing's side edge at y -0.63, where the
+// ground beyond the edge is never seen and no ray crosses it below the surface:
+// docs/mapping.md#map-accuracy.)
 TEST(MapAccuracy, FamilyInstancesNeverPriceAnEdgeOrGapCellCheaper) {
   for (const char* family : {"gap", "stones", "stairs"}) {
     const terrain::FamilyInstance in = terrain::TerrainFamily::load(family).instantiate(1);
@@ -114,9 +116,9 @@ TEST(MapAccuracy, FamilyInstancesNeverPriceAnEdgeOrGapCellCheaper) {
       // The approach (about 100 scans) at the first noise seed only: the test's time.
       const bool approach = seed == testing::noise_seeds().front();
       const Figures f = scan_instance(in.spec, seed, approach);
-      for (const auto& [what, c] : {std::pair<const char*, const MapComparison&>{"standing",
-                                                                                f.standing},
-                                    {"course", f.course}}) {
+      for (const auto& [what, c] :
+           {std::pair<const char*, const MapComparison&>{"standing", f.standing},
+            {"course", f.course}}) {
         if (c.cost_cells == 0) continue;
         std::printf(
             "%s noise seed %u %s: %d cells, %.1f %% within 1 cm, %.1f %% costs within 0.1, "

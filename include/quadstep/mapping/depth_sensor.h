@@ -114,7 +114,7 @@ class DepthSensor {
   void incidence(int i, double& theta, bool& edge) const;
 
   DepthSensorParams p_;
-  std::vector<Vec3> dirs_;  // unit ray directions in the sensor frame (x forward, z up)
+  std::vector<Vec3> dirs_;    // unit ray directions in the sensor frame (x forward, z up)
   std::vector<double> dist_;  // per pixel: the true ray distance of the last scan, < 0 no hit
   std::mt19937 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

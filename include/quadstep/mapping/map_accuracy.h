@@ -21,10 +21,10 @@
 namespace quadstep::mapping {
 
 struct MapAccuracyParams {
-  double height_tol = 0.01;   // [m] "within 1 cm"
-  double cost_tol = 0.1;      // "within 0.1 of the exact cost"
-  double cheaper = 0.2;       // "cheaper than the exact map by more than 0.2"
-  double edge_cost = 0.8;     // exact cost from which a cell is an edge or gap cell
+  double height_tol = 0.01;  // [m] "within 1 cm"
+  double cost_tol = 0.1;     // "within 0.1 of the exact cost"
+  double cheaper = 0.2;      // "cheaper than the exact map by more than 0.2"
+  double edge_cost = 0.8;    // exact cost from which a cell is an edge or gap cell
   // Only the cells within `range` of `center` (e.g. the planner's reach from the base).
   Vec2 center = Vec2::Zero();
   double range = std::numeric_limits<double>::infinity();
@@ -64,15 +64,15 @@ MapComparison compare_maps(const TerrainMap& sensed, const terrain::TerrainModel
 // The scripted approach: from `start` (the base standing at the course's start, the pipeline
 // already holding what it sensed there) the base moves along its heading at `speed` to `goal_x`
 // (world x), its height `stand_height` above the highest exact terrain under the trunk's
-// footprint (±0.4 m along, ±0.2 m across), one scan per `period` of time from `t0` (the loop's scan_period).
-// Returns the scans.
+// footprint (±0.4 m along, ±0.2 m across), one scan per `period` of time from `t0` (the loop's
+// scan_period). Returns the scans.
 int scan_approach(TerrainPipeline& pipe, const mjModel* m, const mjData* d,
                   const terrain::TerrainModel& exact, const Pose& start, double stand_height,
                   double goal_x, double speed, double period, double t0);
 
 // The whole course from the occupancy map: a TerrainMap of `p` (its length and width widened to
 // cover [x0, x1] × [y0, y1]) recomputed from every column the pipeline's occupancy map holds.
-TerrainMap course_map(const OccupancyMap& occ, TerrainMapParams p, double x0, double x1,
-                      double y0, double y1);
+TerrainMap course_map(const OccupancyMap& occ, TerrainMapParams p, double x0, double x1, double y0,
+                      double y1);
 
 }  // namespace quadstep::mapping
