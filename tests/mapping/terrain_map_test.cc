@@ -209,7 +209,12 @@ int cheap_edge_cells(std::uint32_t seed, const TerrainSpec& t, double shadow_win
 // cell (0.99, 0.33): stone 1's far left corner, where sensed-stones failures of
 // docs/coupled-planner.md were traced. The former bar (0 with the rule) held at seed 1 only by
 // the draw of the noise; this one holds what the rule does at every seed: of the ~185 cells at
-// most one is left, and it is in the same place.
+// most one is left, and it is in the same place. With the Xtion sensor model and the outlier
+// rejection of issue 22 (seeds 1-6): 167-172 cells without the rule, and with it 0 at seeds 1, 3,
+// 4, 5 and 1 at seeds 2 and 6, the same cell (0.99, 0.33). Its cause: the exact cost there comes
+// from the square 6 cm drop window reaching past the yawed stone's corner to the floor 16 cm
+// below, which the sensor never sees (behind the stone) and no ray crosses below the stone's top
+// within the shadow window. Not fixed (docs/mapping.md#map-accuracy: hidden side edges).
 TEST(TerrainMap, ShadowedEdgesCostTheMaximum) {
   const TerrainSpec t = TerrainSpec::load("stepping_stones");
   const double window = TerrainMapParams{}.cost.shadow_window;
