@@ -194,6 +194,22 @@ TEST(SensedMap, ClosedLoopWalksOnTheSensedMap) {
   EXPECT_LE(in_run, static_cast<int>(r.metrics.sim_time / 0.25) + 2);
   RecordProperty("scans", std::to_string(r.map.scans));
   RecordProperty("scan_max_ms", std::to_string(r.map.max_scan_ms));
+  // The map's accuracy at the end of the run (mapping::compare_maps) in metrics.json's "map"
+  // block: flat ground seen, its heights right, nothing priced below the exact cost.
+  const nlohmann::json j = r.metrics.to_json();
+  ASSERT_TRUE(j.contains("map"));
+  const nlohmann::json& m = j["map"];
+  EXPECT_EQ(m["scans"], r.map.scans);
+  EXPECT_EQ(m["seen_cells"], r.map.accuracy.height.seen);
+  EXPECT_GT(r.map.accuracy.height.seen, 1000);
+  EXPECT_GT(m["height_within_1cm"].get<double>(), 0.95);
+  EXPECT_EQ(m["cheaper_by_0_2"]["edge_or_gap"], 0);
+  EXPECT_EQ(m["cheaper_by_0_2"]["other"], 0);
+  std::printf("end map: %d cells seen, %.1f %% within 1 cm, %.1f %% costs within 0.1\n",
+              r.map.accuracy.height.seen, 100 * r.map.accuracy.height.fraction,
+              100 * r.map.accuracy.cost_fraction);
+  // The exact map's run has no map block.
+  EXPECT_FALSE(eval::RunMetrics{}.to_json().contains("map"));
 }
 
 TEST(SensedMap, UnknownMapIsAnInputErrorNamingTheOption) {
