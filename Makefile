@@ -69,9 +69,12 @@ test-install: build
 # exact flat, pallet and stairs closed loops it keeps), and the report's browser and determinism
 # tests (ten short closed loops in child processes and two headless Chromium starts: the suite
 # code they share with the kept Report tests runs there), and the decoupled planner's closed loops
-# but the gap (the same reference source and foothold checks on a shorter course); the Release run
-# has them all.
-ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.CarriedCovarianceNeedsFewerRetries|CoupledPlanner.ForwardRunIsSkippedWhenTheWarmSolutionLeads|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledPlanner.RepairedRetrySkipsTheColdSearch|CoupledPlanner.PolishedRetryStopsAtItsFirstFeasibleSample|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping|CoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Cli.RunWithNoOptionCrossesTheSteppingStones|Cli.DemoCrossesTheStonesAndNamesItsPictures|DecoupledClosedLoop.(WalksFlatGround|CrossesTheSteppingStones|CrossesThePallet|ClimbsTheStairs.*|.*OnTheSensedMap)|Report.OpensInHeadlessChromiumWithARowPerCourseAndPlanner|Report.SerialParallelAndMergedShardsGiveTheSameFigures
+# but the gap (the same reference source and foothold checks on a shorter course), and the long
+# sensed-map sweeps (the stall on an uncrossable gap through the library and the CLI, the family
+# suite through the CLI, the map's accuracy on the built-in terrains and on family instances:
+# 30-100 s each under ASan; the mapping and stall code they run is kept by the shorter sensed-map
+# and mapping tests); the Release run has them all.
+ASAN_SKIP := CoupledPlanner.PlansTheCourse|CoupledPlanner.CarriedCovarianceNeedsFewerRetries|CoupledPlanner.ForwardRunIsSkippedWhenTheWarmSolutionLeads|CoupledPlanner.PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds|CoupledPlanner.RepairedRetrySkipsTheColdSearch|CoupledPlanner.PolishedRetryStopsAtItsFirstFeasibleSample|CoupledClosedLoop.CrossesTheTwentyFive|CoupledClosedLoop.CrossesTheStepping|CoupledClosedLoop.[A-Za-z]*OnTheSensedMap|Cli.RunWithNoOptionCrossesTheSteppingStones|Cli.DemoCrossesTheStonesAndNamesItsPictures|DecoupledClosedLoop.(WalksFlatGround|CrossesTheSteppingStones|CrossesThePallet|ClimbsTheStairs.*|.*OnTheSensedMap)|Report.OpensInHeadlessChromiumWithARowPerCourseAndPlanner|Report.SerialParallelAndMergedShardsGiveTheSameFigures|FamilySuite.SensedRunOnAnUncrossableGapEndsStalledWithin30SecondsOfItsLastProgress|CliFamily.RunOnAnUncrossableGapEndsStalledWithin30SecondsOfItsLastProgress|CliFamily.BenchClassifiesTheFailuresOfEachFamily|TerrainMap.HeightsWithinOneCentimetreOnBuiltinTerrains|MapAccuracy.FamilyInstancesNeverPriceAnEdgeOrGapCellCheaper
 
 test-asan: build-asan
 	cd $(ASAN_BUILD) && env -u DISPLAY ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
