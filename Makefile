@@ -21,8 +21,8 @@ build: deps $(BUILD)/CMakeCache.txt
 # stack traces, no type information): AddressSanitizer's recommended level, and the build that
 # took 13 of CI's 25 minutes at RelWithDebInfo's -O2 -g.
 $(ASAN_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-	  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1" -DQUADSTEP_SANITIZE=ON -DQUADSTEP_BENCH=OFF
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+	  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DQUADSTEP_SANITIZE=ON -DQUADSTEP_BENCH=OFF
 
 build-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
