@@ -143,7 +143,8 @@ void CourseRecorder::observe(const sim::StepSample& s) {
   // The source lives inside run(): copy its reports while it does.
   if (planner_) {
     out_.planner_reached = planner_->reached_goal();
-    out_.planner_stop = planner_->stop_reason();
+    // (Copied only when it changes: this runs every physics step.)
+    if (planner_->stop_reason() != out_.planner_stop) out_.planner_stop = planner_->stop_reason();
     if (planner_->planning_seconds().size() != out_.cycle_seconds.size())
       out_.cycle_seconds = planner_->planning_seconds();
     // (A replan may replace planned touch-downs without changing their number.)

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "quadstep/eval/course_run.h"
+#include "support/bench_courses.h"
 
 namespace quadstep {
 namespace {
@@ -30,13 +31,7 @@ using eval::ScenarioOptions;
 constexpr std::array<int, 3> kSeeds{1, 2, 3};
 
 // The course of the closed-loop suite (config/bench.yaml bench.courses): terrain, duration, goal.
-eval::BenchCourse bench_course(const std::string& terrain) {
-  const Config cfg = Config::load_default();
-  for (const eval::BenchCourse& c : eval::load_bench_courses(cfg))
-    if (c.terrain == terrain) return c;
-  ADD_FAILURE() << terrain << " is not a course of config/bench.yaml";
-  return {};
-}
+using test_support::bench_course;
 
 double goal_margin() { return Config::load_default().get_positive("bench.goal_margin"); }
 

@@ -12,18 +12,13 @@
 #include <string>
 
 #include "quadstep/eval/course_run.h"
+#include "support/bench_courses.h"
 #include "quadstep/eval/family_suite.h"
 
 namespace quadstep {
 namespace {
 
-eval::BenchCourse bench_course(const std::string& terrain) {
-  const Config cfg = Config::load_default();
-  for (const eval::BenchCourse& c : eval::load_bench_courses(cfg))
-    if (c.terrain == terrain) return c;
-  ADD_FAILURE() << terrain << " is not a course of config/bench.yaml";
-  return {};
-}
+using test_support::bench_course;
 
 eval::CourseRun run_decoupled(const std::string& terrain, const std::string& map, int seed,
                               bool terrain_goal = false) {
