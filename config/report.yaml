@@ -82,8 +82,8 @@ courses:
 table2:
   - {key: footholds, label: "footholds", scale: 1, decimals: 0, paper: footholds}
   - {key: walking_speed, label: "speed [cm/s]", scale: 100, decimals: 2, paper: speed_cm_s}
-  - {key: mcot_per_speed, label: "MCoT/speed [s/cm]", scale: 0.01, decimals: 2, paper: mcot_per_speed_s_cm}
-  - {key: foothold_error_median, label: "foothold error [cm]", scale: 100, decimals: 1, paper: foothold_error_cm}
+  - {key: mcot_per_speed, label: "MCoT/speed [s/cm]", scale: 1, decimals: 2, paper: mcot_per_speed_s_cm}
+  - {key: foothold_error_median, label: "foothold error [cm]", scale: 100, decimals: 2, paper: foothold_error_cm}
 # The detailed table: every figure a run has (the metrics of issue 24 item 1 and bench's).
 figures:
   - {key: paper_success, label: "paper success", scale: 1, decimals: 2}
@@ -94,9 +94,9 @@ figures:
   - {key: mcot, label: "MCoT", scale: 1, decimals: 3}
   - {key: mcot_positive, label: "MCoT (positive work)", scale: 1, decimals: 3}
   - {key: mcot_planner, label: "MCoT, planner's (11)", scale: 1, decimals: 3}
-  - {key: mcot_per_speed, label: "MCoT/speed [s/cm]", scale: 0.01, decimals: 3}
-  - {key: foothold_error_median, label: "foothold error median [cm]", scale: 100, decimals: 1}
-  - {key: foothold_error_max, label: "foothold error max [cm]", scale: 100, decimals: 1}
+  - {key: mcot_per_speed, label: "MCoT/speed [s/cm]", scale: 1, decimals: 3}
+  - {key: foothold_error_median, label: "foothold error median [cm]", scale: 100, decimals: 2}
+  - {key: foothold_error_max, label: "foothold error max [cm]", scale: 100, decimals: 2}
   - {key: max_touchdown_cost, label: "highest touch-down cost", scale: 1, decimals: 2}
   - {key: plan_median_ms, label: "planning median [ms]", scale: 1, decimals: 0}
   - {key: plan_max_ms, label: "planning max [ms]", scale: 1, decimals: 0}
