@@ -61,11 +61,16 @@ edge_cost:
   # by < 7 mm, a sixth of its resolution.
   window_yaw_bucket: 0.05
   cheapest: 10              # mean of the k cheapest window cells per leg: authors' number_top_cost
-  # Cost of an unknown cell (TerrainModel::known false), in terrain-cost units [0, 1]. Ours: the
-  # authors use 1.15 × the map's mean cost; a constant is independent of the search order and of
-  # how much has been mapped. 0.5: dearer than any cheap known cell (flat ≈ 0), cheaper than a
-  # forbidden one (1), so a path may run into the unmapped part ahead and be replanned there.
-  unknown_cost: 0.5
+  # Cost of an unknown cell (TerrainModel::known false), in terrain-cost units [0, 1]. Authors:
+  # 1.15 × the map's mean cost (0.02-0.1 on these courses: nearly the free-space assumption of
+  # planning in unknown terrain); ours a constant of that size, independent of the search order
+  # and of how much has been mapped: 0.1, a little dearer than cheap known ground (flat ≈ 0), so a
+  # path runs on into the unmapped part ahead and is replanned there. Measured (sensed map,
+  # docs/decoupled-planner.md): at 0.5 the windows' k cheapest cells pulled the body path sideways
+  # towards seen ground (a 25 cm side step at the first pose on the pallet and the stairs, a hind
+  # foot's region then in unseen ground: stopped at the start; the ramps' paths drifted to a
+  # side edge); at 0.1 the pallet 4 of 4 (0.5: 2 of 4), the stones 3 of 4 either way.
+  unknown_cost: 0.1
   terrain_weight: 1.0       # weight of the mean window cost; authors (sum of features) 1
   # Added per leg whose window has no cell that is unknown or below footholds.terrain_threshold
   # (ours; every cell known and forbidden: an unknown cell may still hold a foothold, and counting
@@ -152,6 +157,14 @@ footholds:
   # height-deviation window already keeps the cheap cells ~10 cm inside every edge, and the
   # stepping stones' cheap cores are 8 × 4 cm: a 2 cm margin removed every stone (measured).
   margin: 0.0
+  # The terrain term of the score: the mean cost of the candidate and its eight neighbours this
+  # far away (m; unknown at 1) instead of the candidate's cost alone, a soft margin (of a cheap
+  # region's cells the one deepest inside it scores best). Ours: 0, the cell alone. Measured
+  # (docs/decoupled-planner.md): 0.02 took the sensed stepping stones from 1 to 3 of 4 seeds, but
+  # moved the feet 2 cm on the stairs and a front shin then hit a tread's edge stepping down the
+  # whole stairs (exact map; with shin_clearance 0.04 that crossed, and the stairs to the top fell
+  # instead): the shin checks' knee model, not this term, is what is short there.
+  terrain_spread: 0.0
   # A leg whose stance foot is this close to its nominal spot at the next pose does not step
   # (authors' remove_footholds 0.06-0.10 m).
   min_step: 0.06
@@ -186,6 +199,10 @@ footholds:
   # while the body moved on, and the shin hit the edge (pallet, stairs: falls).
   shin_clearance: 0.03
   shin_samples: 8
+  # Fractions of the swing at which the shin of the foot coming down onto the candidate is
+  # checked (the trunk between its lift-off and touch-down poses). Ours: late in the swing, where
+  # the foot passes an edge it steps down from or up to.
+  swing_shin_fractions: [0.7, 0.85]
 
 com:
   # Cart-table height h (2)-(3), m: CoM above the CoP, and trunk above the support plane (xpp

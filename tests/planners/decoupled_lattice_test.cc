@@ -33,6 +33,52 @@ class HandTerrain final : public terrain::TerrainModel {
 
 LatticeParams lattice_params() { return DecoupledParams::defaults().lattice; }
 
+// A gridded terrain: cost 0 inside the square [0, 0.06)² of cells, 1 outside, cell centres at
+// offset + k · 0.02 (a sensed map's are half a cell off the origin); every query recorded.
+class GridTerrain final : public terrain::TerrainModel {
+ public:
+  explicit GridTerrain(double offset) : offset_(offset) {}
+  double height(double, double) const override { return 0.0; }
+  Vec3 normal(double, double) const override { return Vec3::UnitZ(); }
+  double cost(double x, double y) const override {
+    queries.emplace_back(x, y);
+    return x >= 0.0 && x < 0.06 && y >= 0.0 && y < 0.06 ? 0.0 : 1.0;
+  }
+  bool known(double, double) const override { return true; }
+  Grid grid() const override { return {0.02, offset_}; }
+  mutable std::vector<Vec2> queries;
+
+ private:
+  double offset_;
+};
+
+TEST(DecoupledLattice, TheRasterReadsTheTerrainAtItsOwnCellCentres) {
+  // Read at the centres, a cell's cost is its own; read at a corner, a map blends four cells (a
+  // stone's rim corner read 0.75 with three forbidden cells around it: measured on the sensed
+  // stepping stones, where the candidates sat on the map's corners).
+  for (double offset : {0.0, 0.01}) {
+    GridTerrain t(offset);
+    TerrainRaster r(t, 0.02);
+    r.reset(-0.2, -0.2, 0.2, 0.2);
+    EXPECT_DOUBLE_EQ(r.offset(), offset);
+    for (double x = -0.1; x <= 0.1; x += 0.007)
+      for (double y = -0.1; y <= 0.1; y += 0.007) r.at(x, y);
+    ASSERT_FALSE(t.queries.empty());
+    for (const Vec2& q : t.queries) {
+      const double kx = (q.x() - offset) / 0.02, ky = (q.y() - offset) / 0.02;
+      EXPECT_NEAR(kx, std::round(kx), 1e-9) << "offset " << offset << " x " << q.x();
+      EXPECT_NEAR(ky, std::round(ky), 1e-9) << "offset " << offset << " y " << q.y();
+    }
+    // snap() is the nearest centre.
+    EXPECT_NEAR(r.snap(0.026), offset == 0.0 ? 0.02 : 0.03, 1e-12);
+    EXPECT_NEAR(r.snap(-0.004), offset == 0.0 ? 0.0 : -0.01, 1e-12);
+  }
+  // A grid of another spacing than the raster's: multiples of the raster's resolution.
+  GridTerrain t(0.01);
+  TerrainRaster r(t, 0.04);
+  EXPECT_DOUBLE_EQ(r.offset(), 0.0);
+}
+
 TEST(DecoupledLattice, SuccessorsAreThePrimitivesRotatedByTheYawOnTheLattice) {
   HandTerrain t;
   const LatticeParams p = lattice_params();

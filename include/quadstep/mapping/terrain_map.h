@@ -170,6 +170,8 @@ class TerrainMap final : public terrain::TerrainModel {
   // between the four cell centres around it where all four are known, else the cell's value.
   float interpolate(Layer l, double x, double y) const;
   bool known(double x, double y) const override;
+  // Cell (ix, iy) is centred at ((ix + ½) res, (iy + ½) res): OctoMap's voxel centres.
+  Grid grid() const override { return {res_, 0.5 * res_}; }
 
   const TerrainMapParams& params() const { return p_; }
 

@@ -68,6 +68,7 @@ class PlanningMap final : public terrain::TerrainModel {
   }
   bool known(double x, double y) const override { return map_.known(x, y); }
   bool unknown_may_be_ground() const override { return true; }
+  Grid grid() const override { return map_.grid(); }
   const TerrainMap& map() const { return map_; }
 
  private:

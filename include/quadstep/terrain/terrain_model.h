@@ -26,6 +26,16 @@ class TerrainModel {
   // route through the first and must not through the second.
   virtual bool unknown_may_be_ground() const { return false; }
 
+  // The grid behind a gridded model's cost: cell centres at offset + k · spacing in x and in y.
+  // There cost() is the cell's own value; between centres it blends the neighbouring cells (a
+  // point on a corner of a stone's cheap core reads a quarter of each of four cells). A planner
+  // that samples the cost on a grid of the same spacing samples it at the centres. spacing 0: no
+  // grid (a continuous model).
+  struct Grid {
+    double spacing = 0.0, offset = 0.0;
+  };
+  virtual Grid grid() const { return {}; }
+
   // Distance (m) from (x, y) to the nearest point whose cost is at most `limit`, searched along
   // the 8 axis and diagonal directions at the radii step, 2·step, ... (a running sum) up to
   // `range`; `range` if none is found. The coupled planner's gradient out of an expensive plateau

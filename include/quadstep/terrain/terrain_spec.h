@@ -98,6 +98,8 @@ class TerrainSpec : public TerrainModel {
   double height(double x, double y) const override;
   // Upward unit normal of that surface; +z where nothing covers the point.
   Vec3 normal(double x, double y) const override;
+  // The exact costmap's grid: centres at multiples of kCostCellSize (build_cost_grid).
+  Grid grid() const override { return {kCostCellSize, 0.0}; }
   // Height-deviation cost in [0, 1] from the precomputed 2 cm grid (bilinear); 1 off the terrain.
   double cost(double x, double y) const override;
   bool known(double x, double y) const override { return !std::isnan(height(x, y)); }

@@ -43,13 +43,16 @@ void lattice_step(double ex, double ey, double res, int& ix, int& iy) {
 // ---------------------------------------------------------------- raster
 
 TerrainRaster::TerrainRaster(const terrain::TerrainModel& terrain, double resolution)
-    : terrain_(terrain), res_(resolution), inv_res_(1.0 / resolution) {}
+    : terrain_(terrain), res_(resolution), inv_res_(1.0 / resolution), off_(0.0) {
+  const terrain::TerrainModel::Grid g = terrain.grid();
+  if (g.spacing > 0.0 && std::abs(g.spacing - resolution) < 1e-9 * resolution) off_ = g.offset;
+}
 
 void TerrainRaster::reset(double x0, double y0, double x1, double y1) {
-  ix0_ = static_cast<int>(std::floor(x0 / res_));
-  iy0_ = static_cast<int>(std::floor(y0 / res_));
-  nx_ = static_cast<int>(std::ceil(x1 / res_)) - ix0_ + 1;
-  ny_ = static_cast<int>(std::ceil(y1 / res_)) - iy0_ + 1;
+  ix0_ = static_cast<int>(std::floor((x0 - off_) / res_));
+  iy0_ = static_cast<int>(std::floor((y0 - off_) / res_));
+  nx_ = static_cast<int>(std::ceil((x1 - off_) / res_)) - ix0_ + 1;
+  ny_ = static_cast<int>(std::ceil((y1 - off_) / res_)) - iy0_ + 1;
   const size_t n = static_cast<size_t>(nx_) * ny_;
   cost_.assign(n, 0.0f);
   height_.assign(n, 0.0f);
@@ -60,8 +63,8 @@ void TerrainRaster::invalidate() { std::fill(state_.begin(), state_.end(), 0); }
 
 TerrainRaster::Sample TerrainRaster::at(double x, double y) {
   // The nearest cell (floor(· + ½): lround's libm call showed in the search's profile).
-  const int ix = static_cast<int>(std::floor(x * inv_res_ + 0.5)) - ix0_;
-  const int iy = static_cast<int>(std::floor(y * inv_res_ + 0.5)) - iy0_;
+  const int ix = static_cast<int>(std::floor((x - off_) * inv_res_ + 0.5)) - ix0_;
+  const int iy = static_cast<int>(std::floor((y - off_) * inv_res_ + 0.5)) - iy0_;
   if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) {
     const bool known = terrain_.known(x, y);
     return {terrain_.cost(x, y), known ? terrain_.height(x, y) : kNaN, known};
@@ -69,7 +72,7 @@ TerrainRaster::Sample TerrainRaster::at(double x, double y) {
   const size_t k = static_cast<size_t>(iy) * nx_ + ix;
   if (state_[k] == 0) {
     // The cell centre, so a cell reads the same whichever window sample hit it first.
-    const double cx = (ix + ix0_) * res_, cy = (iy + iy0_) * res_;
+    const double cx = (ix + ix0_) * res_ + off_, cy = (iy + iy0_) * res_ + off_;
     const bool known = terrain_.known(cx, cy);
     const double h = known ? terrain_.height(cx, cy) : kNaN;
     cost_[k] = static_cast<float>(terrain_.cost(cx, cy));
@@ -84,7 +87,7 @@ double TerrainRaster::mean_cost() {
   long n = 0;
   for (int iy = 0; iy < ny_; ++iy)
     for (int ix = 0; ix < nx_; ++ix) {
-      const Sample s = at((ix + ix0_) * res_, (iy + iy0_) * res_);
+      const Sample s = at((ix + ix0_) * res_ + off_, (iy + iy0_) * res_ + off_);
       if (s.known) {
         sum += s.cost;
         ++n;

@@ -161,7 +161,7 @@ FootholdPlanner::Candidate FootholdPlanner::evaluate(Foot l, const Vec2& xy, con
       const Vec3 from = feet[idx(l)];
       const plan::SwingTrajectory path(from, foot, 1.0,
                                        preview::swing_step_height(*trunk_, terrain_, from, foot));
-      for (double tau : {0.7, 0.85}) {
+      for (double tau : p_.swing_shin_fractions) {
         if (!stance_shin_clear(l, path.pos(tau), lerp(*swing_from, touch, tau), feet,
                                foot.z() - foot_radius_)) {
           c.reject = Reject::kStanceShin;
@@ -196,8 +196,22 @@ FootholdPlanner::Candidate FootholdPlanner::evaluate(Foot l, const Vec2& xy, con
                                                 (p_.leg_collision_max - p_.leg_collision_clearance),
                                             0.0, 1.0)
                                : 0.0;
+  // Terrain term: the mean cost of the cell and its eight neighbours terrain_spread away (an
+  // unknown one at 1), so that of a cheap region's cells the one deepest inside it wins and a
+  // touch-down off by the foothold error, or a sensed map off by a cell, stays on cheap ground.
+  double terrain = c.cost;
+  if (p_.terrain_spread > 0.0) {
+    const double s = p_.terrain_spread;
+    double sum = 0.0;
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j) {
+        const TerrainRaster::Sample t = raster_.at(xy.x() + i * s, xy.y() + j * s);
+        sum += t.known ? t.cost : 1.0;
+      }
+    terrain = sum / 9.0;
+  }
   const double posture = (xy - target).norm() / half_diagonal_;
-  c.score = p_.weight_terrain * c.cost + p_.weight_triangle * triangle +
+  c.score = p_.weight_terrain * terrain + p_.weight_triangle * triangle +
             p_.weight_leg_collision * collision + p_.weight_posture * posture;
   return c;
 }
@@ -207,7 +221,6 @@ FootholdResult FootholdPlanner::plan(const std::vector<Pose>& path, const FootAr
   FootholdResult r;
   r.feet = feet;
   int k = ((first % 4) + 4) % 4;
-  const double snap = raster_.resolution();
   const int n_path = static_cast<int>(path.size());
   for (int i = 1; i < n_path; ++i) {
     const Pose& at = path[i];
@@ -250,9 +263,10 @@ FootholdResult FootholdPlanner::plan(const std::vector<Pose>& path, const FootAr
         const Vec2 centre = stance_spot(*areas[a].pose, l);
         const double c = std::cos(areas[a].pose->yaw), s = std::sin(areas[a].pose->yaw);
         for (const Vec2& o : *areas[a].cells) {
-          // On the terrain grid: the foothold is a cell centre, its cost the grid's own value.
+          // On the terrain grid: the foothold is a cell centre, its cost the grid's own value
+          // (not a corner's blend of four cells: TerrainRaster::snap).
           Vec2 w(centre.x() + c * o.x() - s * o.y(), centre.y() + s * o.x() + c * o.y());
-          w = Vec2(std::round(w.x() / snap) * snap, std::round(w.y() / snap) * snap);
+          w = Vec2(raster_.snap(w.x()), raster_.snap(w.y()));
           const Candidate cand = evaluate(l, w, target, touch, lift, r.feet, n, &swing_from);
           ++rejected[static_cast<int>(cand.reject)];
           ++searched;

@@ -173,6 +173,7 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   p.footholds.terrain_threshold = cfg.get_positive(f + "terrain_threshold");
   p.lattice.foothold_threshold = p.footholds.terrain_threshold;
   p.footholds.margin = cfg.get<double>(f + "margin");
+  p.footholds.terrain_spread = cfg.get_in(f + "terrain_spread", 0.0, 0.1);
   p.footholds.min_step = cfg.get<double>(f + "min_step");
   p.footholds.reach = pair(cfg, f + "reach");
   p.footholds.stable_inradius = cfg.get_positive(f + "stable_inradius");
@@ -193,6 +194,10 @@ DecoupledParams DecoupledParams::from_config(const Config& cfg, robot::RobotMode
   if (p.footholds.shin_samples < 1)
     cfg.fail(f + "shin_samples",
                       "must be at least 1");
+  p.footholds.swing_shin_fractions = list(cfg, f + "swing_shin_fractions");
+  for (double tau : p.footholds.swing_shin_fractions)
+    if (!(tau > 0.0 && tau <= 1.0))
+      cfg.fail(f + "swing_shin_fractions", "every fraction must be in (0, 1]");
 
   const std::string c = "decoupled.com.";
   p.com.body_height = cfg.get_positive(c + "body_height");

@@ -10,6 +10,7 @@
 // bucket and a state's stance cost once when it is first reached (both cached), and the window
 // buffers are sized at construction.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -26,7 +27,9 @@ struct Pose {
 };
 
 // Cost, height and whether known, of the terrain on a grid of `resolution`, each cell queried
-// from the TerrainModel the first time it is read (cell centres at multiples of the resolution).
+// from the TerrainModel the first time it is read, at the cell's centre: offset() + k · resolution,
+// the terrain's own cell centres where its grid has this spacing (TerrainModel::grid: a sensed
+// map's centres are half a cell off the exact terrain's), multiples of the resolution otherwise.
 // Outside the box given to reset() every read queries the terrain directly.
 class TerrainRaster {
  public:
@@ -43,12 +46,15 @@ class TerrainRaster {
   Sample at(double x, double y);
   const terrain::TerrainModel& terrain() const { return terrain_; }
   double resolution() const { return res_; }
+  double offset() const { return off_; }
+  // The nearest cell centre to c (either axis).
+  double snap(double c) const { return off_ + std::round((c - off_) * inv_res_) * res_; }
   // Mean cost of the known cells in the box, each queried (the authors' heuristic).
   double mean_cost();
 
  private:
   const terrain::TerrainModel& terrain_;
-  double res_, inv_res_;
+  double res_, inv_res_, off_;
   int ix0_ = 0, iy0_ = 0, nx_ = 0, ny_ = 0;
   std::vector<float> cost_, height_;
   std::vector<std::uint8_t> state_;  // 0 unread, 1 known, 2 unknown

@@ -58,6 +58,7 @@ struct FootholdParams {
   double resolution = 0.02;
   double terrain_threshold = 0.8;
   double margin = 0.02;
+  double terrain_spread = 0.0;
   double min_step = 0.06;
   Vec2 reach{0.30, 0.20};
   double stable_inradius = 0.15, unstable_inradius = 0.12;
@@ -71,6 +72,8 @@ struct FootholdParams {
   // above the terrain at `shin_samples` points.
   double shin_clearance = 0.03;
   int shin_samples = 8;
+  // Fractions of the swing at which the shin of the foot coming down is checked.
+  std::vector<double> swing_shin_fractions{0.7, 0.85};
 };
 
 struct ComParams {
