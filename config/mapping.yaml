@@ -147,6 +147,14 @@ terrain:
       max: 0.12
       max_cost: 1.0
       weight: 0.5
+    friction:
+      # Exact costmap only (terrain::TerrainSpec::set_min_friction; a depth sensor sees no
+      # friction, and the sensed map carries no friction layer yet): cells whose friction
+      # coefficient (terrains/*.yaml `friction`, per element) is below `min` cost the maximum, so
+      # the planners step around an icy patch instead of finding it by slipping. Ours: 0.3, the
+      # WBC's inner pyramid μ/√2 = 0.21 then still holds a 10° slope's tan 10° = 0.18 with the
+      # crawl's small horizontal forces; the HyQ terrains' 0.7 is far above it.
+      min: 0.3
     drop:
       # Cells within `window` (m) of a cell `height` (m) lower or higher cost the maximum. Ours: the
       # authors' min_allowed_height, exact window; docs/mapping.md#drop-rule-and-straddling-columns.

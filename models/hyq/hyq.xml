@@ -71,10 +71,14 @@
       Feet: stiffer than the default contact (time constant 5 ms = 5 timesteps, above the
       2-timestep minimum that keeps the contact spring resolvable), critically damped, so a
       loaded foot sinks only a fraction of a millimetre and does not bounce.
+      Friction 0.05, below any terrain's: MuJoCo gives a contact the larger of its two geoms'
+      frictions, so a foot's contact takes the terrain's coefficient (per terrain and per element,
+      terrains/*.yaml `friction`: an icy patch is one); contact priority would do the same but also
+      replace the foot's solver parameters with the terrain geom's.
     -->
     <default class="foot">
-      <geom type="sphere" size="0.02175" condim="3" solref="0.005 1" solimp="0.95 0.99 0.001"
-            rgba="0.1 0.1 0.1 1"/>
+      <geom type="sphere" size="0.02175" condim="3" friction="0.05 0.005 0.0001"
+            solref="0.005 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
     </default>
     <!-- Shins can hit stair edges: a capsule r 0.02 along the lower leg, stopped short of the
          foot sphere so that a standing foot makes one contact, not two. -->

@@ -101,6 +101,7 @@ WbcParams WbcParams::from_config(const Config& cfg, const std::string& s) {
   p.w_qdd = cfg.get_positive(s + ".weights.regularization_qdd");
   p.w_force = cfg.get_positive(s + ".weights.regularization_force");
   p.friction = cfg.get_positive(s + ".friction.mu");
+  p.friction_from_terrain = cfg.get<bool>(s + ".friction.from_terrain");
   p.inner_pyramid = cfg.get<bool>(s + ".friction.inner_pyramid");
   p.use_terrain_normal = cfg.get<bool>(s + ".friction.terrain_normal");
   p.lambda_min = cfg.get<double>(s + ".friction.lambda_min");
@@ -251,12 +252,19 @@ bool WholeBodyController::build_and_solve(const RobotState& state, const plan::R
   const int n_ineq = 5 * c + 2 * kNumJoints;
   auto C = C_.topLeftCorner(n_ineq, n);
   C.setZero();
-  const double mu = p.inner_pyramid ? p.friction / std::sqrt(2.0) : p.friction;
   row = 0;
   for (Foot f : kFeet) {
     const int i = idx(f);
     if (col[i] < 0) continue;
     const Vec3 pos = model_.foot_position(f);
+    // μ at the foot: the terrain's where it knows it (TerrainModel::friction), else the
+    // configured one; the inner pyramid's μ/√2 per tangent.
+    double mu_foot = p.friction;
+    if (p.friction_from_terrain) {
+      const double mt = terrain_.friction(pos.x(), pos.y());
+      if (std::isfinite(mt) && mt > 0.0) mu_foot = mt;
+    }
+    const double mu = p.inner_pyramid ? mu_foot / std::sqrt(2.0) : mu_foot;
     Vec3 nrm = p.use_terrain_normal ? terrain_.normal(pos.x(), pos.y()) : Vec3::UnitZ();
     if (!nrm.allFinite() || nrm.norm() < 0.5) nrm = Vec3::UnitZ();
     nrm.normalize();

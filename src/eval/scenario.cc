@@ -50,6 +50,7 @@ class ScanningSource final : public sim::ReferenceSource {
 
 Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
     : opt_(opt), cfg_(cfg), terrain_(terrain::TerrainSpec::load(opt.terrain)) {
+  terrain_.set_min_friction(cfg.get_in("mapping.terrain.features.friction.min", 0.0, 10.0));
   const std::string robot_xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
   world_ = std::make_unique<sim::World>(terrain_, robot_xml);
   model_ = std::make_unique<robot::RobotModel>(robot_xml);

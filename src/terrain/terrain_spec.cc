@@ -238,7 +238,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
   const auto boxes = r.items(r.optional(top, "boxes"), "boxes");
   for (size_t i = 0; i < boxes.size(); ++i) {
     const std::string field = "boxes[" + std::to_string(i) + "]";
-    const Fields f = r.fields(boxes[i], field, {"name", "center", "size", "yaw_deg"});
+    const Fields f = r.fields(boxes[i], field, {"name", "center", "size", "yaw_deg", "friction"});
     BoxElement b;
     b.name = read_name(f, field);
     const auto c = r.list(r.required(f, "center"), field + ".center", 3);
@@ -250,6 +250,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
         r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));
     b.size = {s[0], s[1], s[2]};
     if (const auto* n = r.optional(f, "yaw_deg")) b.yaw = r.number(*n, field + ".yaw_deg") * kDeg;
+    if (const auto* n = r.optional(f, "friction")) b.friction = r.positive(*n, field + ".friction");
     t.boxes_.push_back(b);
   }
 
@@ -257,7 +258,8 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
   for (size_t i = 0; i < ramps.size(); ++i) {
     const std::string field = "ramps[" + std::to_string(i) + "]";
     const Fields f = r.fields(
-        ramps[i], field, {"name", "from", "length", "width", "angle_deg", "yaw_deg", "thickness"});
+        ramps[i], field,
+        {"name", "from", "length", "width", "angle_deg", "yaw_deg", "thickness", "friction"});
     RampElement m;
     m.name = read_name(f, field);
     const auto p = r.list(r.required(f, "from"), field + ".from", 3);
@@ -271,6 +273,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     m.angle = a * kDeg;
     if (const auto* n = r.optional(f, "yaw_deg")) m.yaw = r.number(*n, field + ".yaw_deg") * kDeg;
     m.thickness = r.positive(r.required(f, "thickness"), field + ".thickness");
+    if (const auto* n = r.optional(f, "friction")) m.friction = r.positive(*n, field + ".friction");
     t.ramps_.push_back(m);
   }
 
@@ -279,7 +282,8 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     const std::string field = "heightfields[" + std::to_string(i) + "]";
     const Fields f =
         r.fields(hfields[i], field,
-                 {"name", "center", "size", "base_z", "rows", "cols", "heights", "thickness"});
+                 {"name", "center", "size", "base_z", "rows", "cols", "heights", "thickness",
+                  "friction"});
     HeightFieldElement h;
     h.name = read_name(f, field);
     const auto c = r.list(r.required(f, "center"), field + ".center", 2);
@@ -304,6 +308,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     h.heights = r.list(hn, field + ".heights", expected);
     if (const auto* n = r.optional(f, "thickness"))
       h.thickness = r.positive(*n, field + ".thickness");
+    if (const auto* n = r.optional(f, "friction")) h.friction = r.positive(*n, field + ".friction");
     t.heightfields_.push_back(h);
   }
 
@@ -527,6 +532,12 @@ void TerrainSpec::set_cost_params(const HeightDeviationParams& p) {
   build_cost_grid();
 }
 
+void TerrainSpec::set_min_friction(double mu) {
+  if (mu == min_friction_) return;
+  min_friction_ = mu;
+  build_cost_grid();
+}
+
 void TerrainSpec::build_cost_grid() {
   // The exact costmap (Sec. III-A 1): exact heights sampled on a 2 cm grid aligned with the
   // world origin, then the height-deviation feature of every cell and the drop rule (the same
@@ -549,6 +560,12 @@ void TerrainSpec::build_cost_grid() {
   cost_grid_.assign(heights.size(), 1.0f);
   height_deviation_cost_layer(heights, grid_nx_, grid_ny_, res, cost_params_, cost_grid_);
   drop_cost_layer(heights, grid_nx_, grid_ny_, res, DropParams{}, cost_grid_);
+  // Too slippery for a foothold: the friction rule (set_min_friction).
+  if (min_friction_ > 0.0)
+    for (int iy = 0; iy < grid_ny_; ++iy)
+      for (int ix = 0; ix < grid_nx_; ++ix)
+        if (friction((ix0 + ix) * res, (iy0 + iy) * res) < min_friction_)
+          cost_grid_[static_cast<size_t>(iy) * grid_nx_ + ix] = 1.0f;
   cheap_ = std::make_shared<CheapCells>();  // a new costmap: distance_to_cheap's bound anew
 }
 
@@ -652,6 +669,15 @@ double TerrainSpec::height(double x, double y) const {
   if (const double z = index_top_[cell]; !std::isnan(z)) return z;
   const Hit hit = top_at_cell(cell, x, y);
   return hit.kind < 0 ? kNaN : hit.z;
+}
+
+double TerrainSpec::friction(double x, double y) const {
+  const Hit hit = top_at(x, y);
+  double mu = std::numeric_limits<double>::quiet_NaN();
+  if (hit.kind == 0) mu = boxes_[hit.index].friction;
+  if (hit.kind == 1) mu = ramps_[hit.index].friction;
+  if (hit.kind == 2) mu = heightfields_[hit.index].friction;
+  return std::isnan(mu) ? friction_ : mu;
 }
 
 Vec3 TerrainSpec::normal(double x, double y) const {
@@ -836,15 +862,19 @@ std::string TerrainSpec::mjcf_assets() const {
 }
 
 std::string TerrainSpec::mjcf_worldbody() const {
-  const std::string common = " friction=\"" + fmt(friction_) +
-                             " 0.005 0.0001\" group=\"0\" contype=\"1\" conaffinity=\"1\"/>\n";
+  // Each element's own friction (else the terrain's): the feet's is below any (models/hyq), so
+  // the contact takes this one.
+  const auto common = [this](double mu) {
+    return " friction=\"" + fmt(std::isnan(mu) ? friction_ : mu) +
+           " 0.005 0.0001\" group=\"0\" contype=\"1\" conaffinity=\"1\"/>\n";
+  };
   std::string s;
   for (const auto& b : boxes_) {
     const Quat q(Eigen::AngleAxisd(b.yaw, Vec3::UnitZ()));
     s += "<geom name=\"" + std::string(kMjcfPrefix) + b.name + "\" type=\"box\" pos=\"" +
          fmt3(b.center.x(), b.center.y(), b.center.z()) + "\" size=\"" +
          fmt3(b.size.x() / 2, b.size.y() / 2, b.size.z() / 2) + "\" quat=\"" + quat_attr(q) +
-         "\" material=\"" + kMatBox + "\"" + common;
+         "\" material=\"" + kMatBox + "\"" + common(b.friction);
   }
   for (const auto& m : ramps_) {
     // A box tilted by -angle about its y axis, whose top face is the ramp plane: the top face
@@ -856,14 +886,14 @@ std::string TerrainSpec::mjcf_worldbody() const {
     s += "<geom name=\"" + std::string(kMjcfPrefix) + m.name + "\" type=\"box\" pos=\"" +
          fmt3(centre.x(), centre.y(), centre.z()) + "\" size=\"" +
          fmt3(m.length / 2 / std::cos(m.angle), m.width / 2, m.thickness / 2) + "\" quat=\"" +
-         quat_attr(q) + "\" material=\"" + kMatRamp + "\"" + common;
+         quat_attr(q) + "\" material=\"" + kMatRamp + "\"" + common(m.friction);
   }
   for (const auto& h : heightfields_) {
     // The geom origin is at the lowest sample; MuJoCo puts the base below it.
     const double z0 = h.base_z + hfield_range(h).first;
     s += "<geom name=\"" + std::string(kMjcfPrefix) + h.name + "\" type=\"hfield\" hfield=\"" +
          kMjcfPrefix + h.name + "\" pos=\"" + fmt3(h.center.x(), h.center.y(), z0) +
-         "\" material=\"" + kMatHfield + "\"" + common;
+         "\" material=\"" + kMatHfield + "\"" + common(h.friction);
   }
   return s;
 }

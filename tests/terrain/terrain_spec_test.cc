@@ -633,3 +633,47 @@ TEST(TerrainSpecMjcf, MujocoLoadsEveryBuiltinAndAgreesWithHeight) {
 
 }  // namespace
 }  // namespace quadstep::terrain
+
+namespace quadstep::terrain {
+namespace {
+
+// Friction per element (issue 26 item 4): an element's own `friction` is what friction() reads on
+// it and what its MJCF geom carries; elsewhere the terrain's; the exact costmap prices cells below
+// set_min_friction at the maximum; a non-positive coefficient is an input error naming the field.
+TEST(TerrainSpecFriction, AnElementsOwnFrictionIsReadWrittenAndPriced) {
+  const std::string yaml = R"(name: icy
+description: a floor with an icy patch
+source: test
+friction: 0.6
+start: {x: 0.0, y: 0.0, yaw_deg: 0.0}
+goal: {x: 2.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0, -0.05], size: [4.0, 2.0, 0.1]}
+  - {name: ice, center: [1.5, 0.0, -0.0495], size: [0.4, 0.4, 0.1], friction: 0.1}
+)";
+  TerrainSpec t = TerrainSpec::parse(yaml, "icy.yaml");
+  EXPECT_DOUBLE_EQ(t.friction(0.0, 0.0), 0.6);
+  EXPECT_DOUBLE_EQ(t.friction(1.5, 0.1), 0.1);
+  EXPECT_DOUBLE_EQ(t.friction(9.0, 9.0), 0.6);  // off every element: the terrain's
+  const std::string mjcf = t.mjcf_worldbody();
+  EXPECT_NE(mjcf.find("friction=\"0.1 "), std::string::npos) << mjcf;
+  EXPECT_NE(mjcf.find("friction=\"0.6 "), std::string::npos) << mjcf;
+  // Flush with the floor: no height feature prices it; the friction rule does.
+  EXPECT_LT(t.cost(1.5, 0.0), 0.8);
+  t.set_min_friction(0.3);
+  EXPECT_DOUBLE_EQ(t.cost(1.5, 0.0), 1.0);
+  EXPECT_LT(t.cost(0.5, 0.0), 0.1);
+  t.set_min_friction(0.0);
+  EXPECT_LT(t.cost(1.5, 0.0), 0.8);
+  std::string bad = yaml;
+  bad.replace(bad.find("friction: 0.1"), 13, "friction: -1");
+  try {
+    TerrainSpec::parse(bad, "icy.yaml");
+    ADD_FAILURE() << "a negative friction was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("boxes[1].friction"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace quadstep::terrain

@@ -58,6 +58,7 @@ struct WbcParams {
   double w_qdd = 1e-4, w_force = 1e-5;
   // Friction pyramid (27)-(28).
   double friction = 0.7;
+  bool friction_from_terrain = true;  // μ at each foot from TerrainModel::friction
   bool inner_pyramid = true;       // shrink μ by 1/√2 so the pyramid lies inside the true cone
   bool use_terrain_normal = true;  // false: cones about world z (for comparison)
   double lambda_min = 5.0, lambda_max = 1500.0;

@@ -36,6 +36,14 @@ class TerrainModel {
   };
   virtual Grid grid() const { return {}; }
 
+  // Coulomb friction coefficient of the surface at (x, y); NaN where the model does not know it
+  // (a depth sensor does not see friction): the controller then takes its configured μ.
+  virtual double friction(double x, double y) const {
+    (void)x;
+    (void)y;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+
   // Distance (m) from (x, y) to the nearest point whose cost is at most `limit`, searched along
   // the 8 axis and diagonal directions at the radii step, 2·step, ... (a running sum) up to
   // `range`; `range` if none is found. The coupled planner's gradient out of an expensive plateau

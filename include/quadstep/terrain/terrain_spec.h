@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@ struct BoxElement {
   Vec3 center = Vec3::Zero();
   Vec3 size = Vec3::Zero();  // full extents (lx, ly, lz) in the box frame
   double yaw = 0.0;          // [rad] about +z (the YAML field is yaw_deg)
+  double friction = std::numeric_limits<double>::quiet_NaN();  // its own μ; NaN: the terrain's
 };
 
 // A ramp: a plane rising along its local +x, solid below for `thickness`. In MJCF it is a box
@@ -37,6 +39,7 @@ struct RampElement {
   double angle = 0.0;        // [rad] + = rising along local +x (YAML: angle_deg)
   double yaw = 0.0;          // [rad] (YAML: yaw_deg)
   double thickness = 0.0;    // [m] measured perpendicular to the ramp plane
+  double friction = std::numeric_limits<double>::quiet_NaN();  // its own μ; NaN: the terrain's
 };
 
 // A height field: rows along +y (row 0 at the lowest y), cols along +x (col 0 at the lowest x),
@@ -51,6 +54,7 @@ struct HeightFieldElement {
   int cols = 0;
   std::vector<double> heights;
   double thickness = 0.1;  // solid below the lowest sample (MuJoCo's hfield base)
+  double friction = std::numeric_limits<double>::quiet_NaN();  // its own μ; NaN: the terrain's
 };
 
 // Plan-view extent.
@@ -98,6 +102,9 @@ class TerrainSpec : public TerrainModel {
   double height(double x, double y) const override;
   // Upward unit normal of that surface; +z where nothing covers the point.
   Vec3 normal(double x, double y) const override;
+  // Friction coefficient of the surface at (x, y): the top element's own, else the terrain's
+  // (also off every element). What MuJoCo uses (the terrain geoms have contact priority).
+  double friction(double x, double y) const override;
   // The exact costmap's grid: centres at multiples of kCostCellSize (build_cost_grid).
   Grid grid() const override { return {kCostCellSize, 0.0}; }
   // Height-deviation cost in [0, 1] from the precomputed 2 cm grid (bilinear); 1 off the terrain.
@@ -131,6 +138,9 @@ class TerrainSpec : public TerrainModel {
   // Recomputes the costmap with other feature parameters (the spec's min_allowed_height, if set,
   // replaces p.min_allowed_height).
   void set_cost_params(const HeightDeviationParams& p);
+  // Cells whose friction (friction()) is below mu cost the maximum (0: no such rule); rebuilds.
+  void set_min_friction(double mu);
+  double min_friction() const { return min_friction_; }
   const HeightDeviationParams& cost_params() const { return cost_params_; }
   // The grid behind cost(): cell (ix, iy) is centred at (origin.x + ix * kCostCellSize, ...),
   // values at index iy * nx + ix.
@@ -184,6 +194,7 @@ class TerrainSpec : public TerrainModel {
 
   std::string name_, description_, source_, file_;
   double friction_ = 0.7;
+  double min_friction_ = 0.0;
   StartPose start_;
   Vec2 goal_ = Vec2::Zero();
   std::optional<double> min_allowed_height_;
