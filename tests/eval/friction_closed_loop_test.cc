@@ -88,21 +88,25 @@ TEST(Friction, LowFrictionGroundIsCrossedWithoutSlip) {
     }
 }
 
-// An icy patch (μ 0.1, 0.3 × 0.4 m) on the left feet's straight line to the goal: the exact
-// costmap prices it at the maximum, so no foot touches down on it (with the rule off,
-// `--set mapping.terrain.features.friction.min=0`, seed 1 put two feet on it: measured).
+// An icy patch (μ 0.1) on the way: the exact costmap prices it at the maximum, so no foot touches
+// down on it and the course is still crossed. flat_icy_patch: 0.3 × 0.4 m on the left feet's
+// straight line; stepping_stones_icy: the square stone 6 (with the rule off, `--set
+// mapping.terrain.features.friction.min=0`, seeds 1-3 put 1, 4 and 1 touch-downs on it; the flat
+// patch got 2 at seed 1: measured).
 TEST(Friction, AnIcyPatchIsSteppedAround) {
-  const auto spec = terrain::TerrainSpec::load(test_terrain("flat_icy_patch"));
   Config cfg = Config::load_default();
   ASSERT_GT(cfg.get_positive("mapping.terrain.features.friction.min"), 0.1);
-  for (int seed : {1, 2, 3}) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    const eval::CourseRun r = walk("flat_icy_patch", seed);
-    EXPECT_TRUE(r.crossed(0.1)) << r.verdict(0.1);
-    int on_ice = 0;
-    for (const auto& td : r.touchdowns)
-      if (spec.friction(td.pos.x(), td.pos.y()) < 0.2) ++on_ice;
-    EXPECT_EQ(on_ice, 0);
+  for (const std::string terrain : {"flat_icy_patch", "stepping_stones_icy"}) {
+    const auto spec = terrain::TerrainSpec::load(test_terrain(terrain));
+    for (int seed : {1, 2, 3}) {
+      SCOPED_TRACE(terrain + " seed " + std::to_string(seed));
+      const eval::CourseRun r = walk(terrain, seed);
+      EXPECT_TRUE(r.crossed(0.1)) << r.verdict(0.1);
+      int on_ice = 0;
+      for (const auto& td : r.touchdowns)
+        if (spec.friction(td.pos.x(), td.pos.y()) < 0.2) ++on_ice;
+      EXPECT_EQ(on_ice, 0);
+    }
   }
 }
 
