@@ -7,3 +7,10 @@ settle_time: 1.0                    # s simulated after the plan ends, before th
 # Fall detection (our choice): any trunk/shin contact with the terrain, or
 fall_min_base_height: 0.25          # m, base above the terrain under it
 fall_max_tilt: 0.8                  # rad (46°), roll or pitch
+# A model error of the simulated robot only (issue 26 item 5; --payload KG[,X,Y,Z] and
+# --mass-error S on run and bench set these): the controller's model (robot/, from the same MJCF)
+# keeps the nominal masses, so the WBC meets the error as a real robot meets an unmodelled load.
+model_error:
+  mass_scale: 1.0                   # every link's mass and inertia × this; [0.5, 2]
+  payload_kg: 0.0                   # a point payload on the trunk, kg; [0, 100]
+  payload_offset: [0.0, 0.0, 0.0]   # where, m from the trunk's CoM in the trunk frame; |·| ≤ 1

@@ -49,6 +49,59 @@ struct CommonOptions {
   }
 };
 
+// Model error and disturbances of the simulated robot (issue 26 item 5), given as options and
+// passed on as the parameters they set (so that `bench`'s runs in other processes get them too):
+// --payload KG[,X,Y,Z] → sim.model_error.payload_kg / payload_offset, --mass-error S →
+// sim.model_error.mass_scale, and with `bench` --pushes N --push-force F → bench.pushes.count /
+// force. Ranges are checked where the parameters are read.
+struct DisturbanceOptions {
+  std::string payload;
+  std::string mass_error;
+  std::string pushes;
+  std::string push_force;
+  void add_to(CLI::App* cmd, bool with_pushes) {
+    cmd->add_option("--payload", payload,
+                    "A payload the controller does not know: KG[,X,Y,Z] (kg; m from the trunk's "
+                    "CoM, trunk frame), on the simulated robot only");
+    cmd->add_option("--mass-error", mass_error,
+                    "Scale every link's mass and inertia of the simulated robot by S (the "
+                    "controller keeps its model)");
+    if (!with_pushes) return;
+    cmd->add_option("--pushes", pushes,
+                    "Pushes per run on the trunk at random times and directions (seeded by the "
+                    "run's seed; bench.pushes.*)");
+    cmd->add_option("--push-force", push_force, "Force of each push, N (default: bench.pushes.force)");
+  }
+  static std::string number(const std::string& text, const std::string& option) {
+    try {
+      size_t used = 0;
+      const double v = std::stod(text, &used);
+      if (used == text.size() && std::isfinite(v)) return text;
+    } catch (const std::exception&) {
+    }
+    throw_input_error(option, 0, "", "'" + text + "' is not a finite number");
+  }
+  // The --set entries, after the user's own (so an option wins over a --set of the same key).
+  void append_sets(std::vector<std::string>& sets) const {
+    if (!payload.empty()) {
+      std::vector<std::string> parts;
+      std::stringstream ss(payload);
+      for (std::string item; std::getline(ss, item, ',');) parts.push_back(number(item, "--payload"));
+      if (parts.size() != 1 && parts.size() != 4)
+        throw_input_error("--payload", 0, "", "'" + payload + "' is not KG or KG,X,Y,Z");
+      sets.push_back("sim.model_error.payload_kg=" + parts[0]);
+      if (parts.size() == 4)
+        sets.push_back("sim.model_error.payload_offset=[" + parts[1] + "," + parts[2] + "," +
+                       parts[3] + "]");
+    }
+    if (!mass_error.empty())
+      sets.push_back("sim.model_error.mass_scale=" + number(mass_error, "--mass-error"));
+    if (!pushes.empty()) sets.push_back("bench.pushes.count=" + number(pushes, "--pushes"));
+    if (!push_force.empty())
+      sets.push_back("bench.pushes.force=" + number(push_force, "--push-force"));
+  }
+};
+
 // "T,FX,FY,DURATION" → a push on the trunk.
 sim::Push parse_push(const std::string& text) {
   std::stringstream ss(text);
@@ -260,6 +313,8 @@ void add_run(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", out_dir, "Output folder (default: out/run/TERRAIN)");
   common.add_to(cmd);
+  static DisturbanceOptions disturbances;
+  disturbances.add_to(cmd, false);
   static double frames_period = 0.0;
   static bool no_pictures = false;
   cmd->add_option("--frames", frames_period,
@@ -274,6 +329,7 @@ void add_run(CLI::App& app) {
                   "time, planned footholds and the CoM path drawn; needs a display, e.g. "
                   "xvfb-run; skipped with a message otherwise)");
   cmd->callback([planner] {
+    disturbances.append_sets(common.sets);
     const Config cfg = common.load();
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
     if (wbc_rate > 0) opt.control_rate_hz = wbc_rate;
@@ -553,7 +609,10 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--shard", shard_text, "Run slice I of N of the suite (round robin), e.g. 2/4");
   cmd->add_option("--out", out_dir, "Output folder for bench.json")->capture_default_str();
   common.add_to(cmd);
+  static DisturbanceOptions disturbances;
+  disturbances.add_to(cmd, true);
   cmd->callback([] {
+    disturbances.append_sets(common.sets);
     Config cfg = common.load();
     if (!families.empty()) {
       g_exit_code = bench_families(cfg, families, instances, map, seeds, out_dir);

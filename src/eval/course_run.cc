@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <random>
 
 #include <yaml-cpp/yaml.h>
 
@@ -191,6 +193,43 @@ CourseRun run_course(ScenarioOptions options, const Config& config) {
   CourseRecorder recorder(sc, options, config);
   ScenarioResult result = sc.run([&](const sim::StepSample& s) { recorder.observe(s); });
   return recorder.finish(std::move(result), config.get_positive("bench.goal_margin"));
+}
+
+std::vector<sim::Push> push_campaign(const Config& config, const std::string& terrain,
+                                     std::optional<double> goal_x, int seed) {
+  std::vector<sim::Push> out;
+  const long count = config.get_int_in("bench.pushes.count", 0, 100);
+  if (count == 0) return out;
+  const double force = config.get_in("bench.pushes.force", 0.0, 10000.0);
+  const double duration = config.get_in("bench.pushes.duration", 0.001, 10.0);
+  const double start = config.get_in("bench.pushes.start", 0.0, 600.0);
+  const double per_metre = config.get_in("bench.pushes.per_metre", 0.0, 600.0);
+  const double spacing = config.get_in("bench.pushes.spacing", 0.0, 600.0);
+  const terrain::TerrainSpec spec = terrain::TerrainSpec::load(terrain);
+  const double length = std::abs(goal_x.value_or(spec.goal().x()) - spec.start().x);
+  const double window = per_metre * length;
+  if (static_cast<double>(count - 1) * spacing > window)
+    config.fail("bench.pushes.count", "does not fit the walking window " +
+                                          std::to_string(window) + " s at the spacing");
+  // The seed and the terrain's name (FNV-1a) into one stream.
+  std::uint64_t h = 1469598103934665603ULL;
+  for (char ch : spec.name()) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;
+  std::mt19937_64 rng(h ^ (static_cast<std::uint64_t>(seed) * 0x9e3779b97f4a7c15ULL));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Times: count draws in the window shrunk by the spacings, then spread by them (uniform
+  // order statistics with the minimum gap).
+  std::vector<double> t(count);
+  for (double& v : t) v = unit(rng) * (window - static_cast<double>(count - 1) * spacing);
+  std::sort(t.begin(), t.end());
+  for (long k = 0; k < count; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * unit(rng);
+    sim::Push p;
+    p.start = start + t[k] + static_cast<double>(k) * spacing;
+    p.force = Vec3(force * std::cos(a), force * std::sin(a), 0.0);
+    p.duration = duration;
+    out.push_back(p);
+  }
+  return out;
 }
 
 std::vector<BenchCourse> load_bench_courses(const Config& config) {

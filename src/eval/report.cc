@@ -241,6 +241,7 @@ nlohmann::json run_record(const SuiteRun& run, const Config& config, const Recor
     o.map = run.map;
     o.controller = "wbc";
     o.planner = run.planner;
+    o.pushes = push_campaign(cfg, run.course.terrain, run.course.goal, run.seed);
     const CourseRun r = run_course(o, cfg);
     const RunMetrics& m = r.result.metrics;
     const auto [err_median, err_max] = r.foothold_error();
@@ -271,6 +272,18 @@ nlohmann::json run_record(const SuiteRun& run, const Config& config, const Recor
                          ? nlohmann::json(nullptr)
                          : nlohmann::json{{"class", f.kind}, {"x", f.x}, {"detail", f.detail}};
     rec["metrics"] = m.to_json();
+    // The disturbances of the run (issue 26 item 5): the pushes and the model error.
+    if (!o.pushes.empty()) {
+      nlohmann::json ps = nlohmann::json::array();
+      for (const sim::Push& p : o.pushes)
+        ps.push_back({{"t", p.start}, {"fx", p.force.x()}, {"fy", p.force.y()},
+                      {"duration", p.duration}});
+      rec["pushes"] = ps;
+    }
+    if (cfg.get<double>("sim.model_error.payload_kg") > 0.0 ||
+        cfg.get<double>("sim.model_error.mass_scale") != 1.0)
+      rec["model_error"] = {{"payload_kg", cfg.get<double>("sim.model_error.payload_kg")},
+                            {"mass_scale", cfg.get<double>("sim.model_error.mass_scale")}};
     if (options.detail) {
       nlohmann::json tds = nlohmann::json::array();
       for (const Touchdown& td : r.touchdowns)

@@ -54,6 +54,20 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
   const std::string robot_xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
   world_ = std::make_unique<sim::World>(terrain_, robot_xml);
   model_ = std::make_unique<robot::RobotModel>(robot_xml);
+  // A model error of the simulated robot only (config/sim.yaml model_error; --payload,
+  // --mass-error): the controller's model_ keeps the nominal masses.
+  sim::World::ModelError me;
+  me.mass_scale = cfg.get_in("sim.model_error.mass_scale", 0.5, 2.0);
+  me.payload_kg = cfg.get_in("sim.model_error.payload_kg", 0.0, 100.0);
+  const auto off = cfg.get<std::vector<double>>("sim.model_error.payload_offset");
+  if (off.size() != 3)
+    cfg.fail("sim.model_error.payload_offset", "must be a list of 3 numbers (m)");
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs(off[k]) <= 1.0))
+      cfg.fail("sim.model_error.payload_offset", "every offset must be within ±1 m");
+    me.payload_offset[k] = off[k];
+  }
+  if (me.mass_scale != 1.0 || me.payload_kg > 0.0) world_->apply_model_error(me);
   world_->reset(model_->default_posture());
 
   control_rate_hz_ = opt.control_rate_hz.value_or(cfg.get_positive("sim.control_rate_hz"));

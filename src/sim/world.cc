@@ -10,6 +10,8 @@
 
 #include <tinyxml2.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <atomic>
 #include <filesystem>
 #include <mutex>
@@ -212,6 +214,51 @@ Vec3 World::foot_position(Foot f) const {
 Vec3 World::com_position() const {
   const double* c = d_->subtree_com + 3 * trunk_body_;
   return {c[0], c[1], c[2]};
+}
+
+void World::apply_model_error(const ModelError& e) {
+  // Every robot body (1.. : 0 is the world; the terrain's geoms belong to it) scaled.
+  for (int b = 1; b < m_->nbody; ++b) {
+    m_->body_mass[b] *= e.mass_scale;
+    for (int k = 0; k < 3; ++k) m_->body_inertia[3 * b + k] *= e.mass_scale;
+  }
+  if (e.payload_kg > 0.0) {
+    // The trunk's inertia about its CoM in the body frame, I = R diag(i) Rᵀ (R from body_iquat),
+    // then the payload as a point mass: the parallel-axis terms of both about the new CoM.
+    const int t = trunk_body_;
+    const double m0 = m_->body_mass[t], mp = e.payload_kg;
+    const Vec3 c0(m_->body_ipos[3 * t], m_->body_ipos[3 * t + 1], m_->body_ipos[3 * t + 2]);
+    const Vec3 p = c0 + e.payload_offset;
+    const Vec3 c = (m0 * c0 + mp * p) / (m0 + mp);
+    const double* q = m_->body_iquat + 4 * t;
+    const Eigen::Matrix3d R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+    const Vec3 i0(m_->body_inertia[3 * t], m_->body_inertia[3 * t + 1], m_->body_inertia[3 * t + 2]);
+    auto point = [](double m, const Vec3& d) {
+      return Eigen::Matrix3d(m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+    };
+    const Eigen::Matrix3d I = R * i0.asDiagonal() * R.transpose() + point(m0, c0 - c) + point(mp, p - c);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+    Eigen::Matrix3d V = eig.eigenvectors();
+    if (V.determinant() < 0) V.col(2) = -V.col(2);
+    const Eigen::Quaterniond qn(V);
+    m_->body_mass[t] = m0 + mp;
+    for (int k = 0; k < 3; ++k) {
+      m_->body_ipos[3 * t + k] = c[k];
+      m_->body_inertia[3 * t + k] = eig.eigenvalues()[k];
+    }
+    m_->body_iquat[4 * t] = qn.w();
+    m_->body_iquat[4 * t + 1] = qn.x();
+    m_->body_iquat[4 * t + 2] = qn.y();
+    m_->body_iquat[4 * t + 3] = qn.z();
+  }
+  // The derived constants (subtree masses, the constant part of the mass matrix).
+  mj_setConst(m_, d_);
+}
+
+double World::robot_mass() const {
+  double m = 0.0;
+  for (int b = 1; b < m_->nbody; ++b) m += m_->body_mass[b];
+  return m;
 }
 
 void World::set_trunk_force(const Vec3& force) {

@@ -118,4 +118,12 @@ struct BenchCourse {
 // entry is a one-line input error naming the file, the entry and the problem.
 std::vector<BenchCourse> load_bench_courses(const Config& config);
 
+// A push campaign's pushes for one run (config/bench.yaml pushes.*; none when pushes.count is 0):
+// count pushes of `force` N for `duration` s, horizontal directions uniform in [0, 2π), times
+// uniform in the walking window [start, start + per_metre × (goal x − start x)], at least
+// `spacing` apart, sorted; drawn from `seed` and the terrain's name, so every planner of a suite
+// meets the same pushes. Throws InputError on out-of-range parameters.
+std::vector<sim::Push> push_campaign(const Config& config, const std::string& terrain,
+                                     std::optional<double> goal_x, int seed);
+
 }  // namespace quadstep::eval

@@ -41,6 +41,19 @@ class World {
   // An external force (N, world frame) on the trunk CoM until cleared (zero).
   void set_trunk_force(const Vec3& force);
 
+  // A model error the controller does not know (issue 26 item 5), in the simulated robot only:
+  // every body's mass and inertia scaled by mass_scale, then a point payload of payload_kg at
+  // payload_offset (trunk frame, from the trunk's CoM) added to the trunk (its mass, CoM and
+  // inertia about the new CoM, re-diagonalized). Call before reset(); throws InputError on a
+  // non-finite or out-of-range value.
+  struct ModelError {
+    double mass_scale = 1.0;
+    double payload_kg = 0.0;
+    Vec3 payload_offset = Vec3::Zero();
+  };
+  void apply_model_error(const ModelError& e);
+  double robot_mass() const;  // the simulated robot's total mass, kg
+
   control::RobotState state() const;
   double time() const { return d_->time; }
   double timestep() const { return m_->opt.timestep; }
