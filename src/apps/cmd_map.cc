@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/input_checks.h"
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
 #include "quadstep/core/paths.h"
@@ -190,35 +191,51 @@ void add_map_command(CLI::App& app) {
   cmd->add_flag("--approach", opt.approach,
                 "After the standing scan, carry the sensor along the course to the goal (one "
                 "scan per mapping.loop.scan_period, no walking) and compare the whole course");
-  cmd->add_option("--speed", opt.speed, "Speed of the approach, m/s")
-      ->check(CLI::PositiveNumber)
+  cmd->add_option("--speed", opt.speed,
+                  "Speed of the approach, m/s (run.limits.min_approach_speed to "
+                  "max_approach_speed)")
       ->capture_default_str();
   cmd->add_option("--reach", opt.reach,
                   "The standing map's figures over the cells within this of the base, m (the "
-                  "planner's reach: two cycles of footholds)")
-      ->check(CLI::PositiveNumber)
+                  "planner's reach: two cycles of footholds; at most run.limits.max_reach)")
       ->capture_default_str();
-  cmd->add_option("--scan-time", opt.scan_time, "Simulated seconds of scanning (the sweep is 1 Hz)")
-      ->check(CLI::PositiveNumber)
+  cmd->add_option("--scan-time", opt.scan_time,
+                  "Simulated seconds of scanning (the sweep is 1 Hz; at most "
+                  "run.limits.max_duration)")
       ->capture_default_str();
   cmd->add_option("--out", opt.out_dir, "Output folder for the pictures")->required();
   cmd->add_option("--config", opt.config_dir,
                   "Parameter folder (default: config/ of the data root)");
   cmd->add_option("--set", opt.sets, "Override one parameter: section.key=value (repeatable)");
   cmd->callback([] {
-    Config cfg = opt.config_dir.empty() ? Config::load_default() : Config::load_dir(opt.config_dir);
-    for (const auto& s : opt.sets) cfg.set(s);
-    if (!(opt.scan_time <= 600.0)) throw_input_error("--scan-time", 0, "", "at most 600 s");
+    Config cfg = load_config(opt.config_dir, opt.sets);
+    auto limit = [&](const std::string& name) { return cfg.get_positive("run.limits." + name); };
+    require_in("--scan-time", opt.scan_time, 0.0, limit("max_duration"), true, "s",
+               "run.limits.max_duration");
+    require_in("--speed", opt.speed, limit("min_approach_speed"), limit("max_approach_speed"),
+               false, "m/s", "run.limits.min_approach_speed, max_approach_speed");
+    require_in("--reach", opt.reach, 0.0, limit("max_reach"), true, "m", "run.limits.max_reach");
     if (opt.terrain.empty() == opt.families.empty())
       throw_input_error("--terrain", 0, "", "give either --terrain or --family");
+    // Families: every instance, checked (and bounded in number) before anything runs.
+    std::vector<std::uint64_t> ids;
+    std::vector<terrain::TerrainFamily> families;
+    if (opt.terrain.empty()) {
+      ids = eval::parse_instances(opt.instances, "--instances");
+      require_count("--instances", ids.size(),
+                    cfg.get_int_in("run.limits.max_seeds", 1, 1'000'000), "run.limits.max_seeds");
+      for (const std::string& name : opt.families)
+        families.push_back(terrain::TerrainFamily::load(name));
+    } else {
+      terrain::TerrainSpec::load(opt.terrain);
+    }
+    require_writable_dir("--out", opt.out_dir);
     const std::filesystem::path dir(opt.out_dir);
     std::filesystem::create_directories(dir);
     if (!opt.terrain.empty()) {
       map_terrain(opt, cfg, opt.terrain, true);
       return;
     }
-    // Families: every instance, the counts summed per family.
-    const std::vector<std::uint64_t> ids = eval::parse_instances(opt.instances, "--instances");
     nlohmann::json out = {{"instances", opt.instances},
                           {"approach", opt.approach},
                           {"sets", opt.sets},
@@ -228,8 +245,7 @@ void add_map_command(CLI::App& app) {
       mapping::MapComparison standing, course;
     };
     std::vector<Row> rows;
-    for (const std::string& name : opt.families) {
-      const terrain::TerrainFamily fam = terrain::TerrainFamily::load(name);
+    for (const terrain::TerrainFamily& fam : families) {
       Row row{fam.name(), {}, {}};
       nlohmann::json per = nlohmann::json::array();
       for (const std::uint64_t id : ids) {

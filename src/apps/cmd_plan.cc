@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/input_checks.h"
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
 #include "quadstep/core/paths.h"
@@ -271,8 +272,13 @@ void add_plan_command(CLI::App& app) {
     if (opt.planner != "coupled" && opt.planner != "decoupled")
       throw_input_error("--planner", 0, "",
                         "unknown planner '" + opt.planner + "' (choose: coupled, decoupled)");
-    Config cfg = opt.config_dir.empty() ? Config::load_default() : Config::load_dir(opt.config_dir);
-    for (const auto& s : opt.sets) cfg.set(s);
+    Config cfg = load_config(opt.config_dir, opt.sets);
+    if (opt.map != "exact" && opt.map != "sensed")
+      throw_input_error("--map", 0, "", "'" + opt.map + "' is not exact or sensed");
+    // The goal on the terrain and the output folder writable, checked before the scenario is
+    // built (the sensed map's start scan is simulated).
+    if (opt.goal_x) require_goal_on("--goal", *opt.goal_x, terrain::TerrainSpec::load(opt.terrain));
+    require_writable_dir("--out", opt.out_dir);
     // The standing start of the closed loop (the robot placed at the terrain's start).
     eval::ScenarioOptions so;
     so.terrain = opt.terrain;

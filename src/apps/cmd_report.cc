@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/input_checks.h"
 #include "quadstep/core/config.h"
 #include "quadstep/core/error.h"
 #include "quadstep/core/paths.h"
@@ -203,8 +204,8 @@ void add_suite_run(CLI::App& app) {
   cmd->add_option("--config", config_dir, "Parameter folder");
   cmd->add_option("--set", sets, "Override one parameter (repeatable)");
   cmd->callback([] {
-    Config cfg = config_dir.empty() ? Config::load_default() : Config::load_dir(config_dir);
-    for (const auto& s : sets) cfg.set(s);
+    Config cfg = load_config(config_dir, sets);
+    require_writable_file("--result", result);
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(job);
@@ -255,8 +256,9 @@ void add_report(CLI::App& app) {
   cmd->add_option("--courses", only, "Only these courses (names of report.courses)")
       ->delimiter(',');
   cmd->add_option("--out", out_dir, "Output folder")->capture_default_str();
-  cmd->add_option("--jobs", jobs, "Runs at once, each in its own process (default: the cores)")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs", jobs,
+                  "Runs at once, each in its own process (default: the cores; at most "
+                  "run.limits.max_jobs)");
   cmd->add_option(
       "--shard", shard_text,
       "Run slice I of N (round robin over the suite) and write its OUT/bench.json only; "
@@ -268,8 +270,8 @@ void add_report(CLI::App& app) {
   cmd->add_option("--config", config_dir, "Parameter folder (default: config/ of the data root)");
   cmd->add_option("--set", sets, "Override one parameter: section.key=value (repeatable)");
   cmd->callback([cmd] {
-    Config cfg = config_dir.empty() ? Config::load_default() : Config::load_dir(config_dir);
-    for (const auto& s : sets) cfg.set(s);
+    Config cfg = load_config(config_dir, sets);
+    require_jobs(cfg, jobs);
     const std::filesystem::path out(out_dir);
     eval::ReportOptions ro;
     ro.keyframes = !no_keyframes;
@@ -282,6 +284,7 @@ void add_report(CLI::App& app) {
         for (const auto& r : o->results()) ro.command += " " + o->get_name() + " " + r;
     // --merge: the report from slices, nothing run.
     if (!merge.empty()) {
+      require_writable_dir("--out", out);
       std::vector<std::filesystem::path> files(merge.begin(), merge.end());
       const nlohmann::json bench = eval::merge_slices(files);
       std::filesystem::create_directories(out);
@@ -303,8 +306,15 @@ void add_report(CLI::App& app) {
           return t;
         }()
                           : maps_text);
-    const std::vector<int> seeds = to_ints(eval::parse_instances(
-        seeds_text.empty() ? cfg.get<std::string>("report.seeds") : seeds_text, "--seeds"));
+    // Bounded in number and size before they become ints and runs.
+    const std::vector<std::uint64_t> seed_ids = eval::parse_instances(
+        seeds_text.empty() ? cfg.get<std::string>("report.seeds") : seeds_text, "--seeds");
+    require_count("--seeds", seed_ids.size(),
+                  cfg.get_int_in("run.limits.max_seeds", 1, 1'000'000), "run.limits.max_seeds");
+    for (std::uint64_t s : seed_ids)
+      require_in("--seeds", static_cast<double>(s), 1, cfg.get_positive("run.limits.max_seed"),
+                 false, "", "run.limits.max_seed");
+    const std::vector<int> seeds = to_ints(seed_ids);
     std::vector<eval::SuiteCourse> courses;
     for (const auto& c : eval::load_report_courses(cfg))
       if (only.empty() || std::find(only.begin(), only.end(), c.name) != only.end())
@@ -313,6 +323,7 @@ void add_report(CLI::App& app) {
       if (std::none_of(courses.begin(), courses.end(), [&](const auto& c) { return c.name == o; }))
         throw_input_error("--courses", 0, "", "'" + o + "' is not a course of report.courses");
     const Shard shard = parse_shard(shard_text);
+    require_writable_dir("--out", out);
     const eval::SeedKeys seed_keys = eval::SeedKeys::load(cfg);
     const auto all = eval::expand_suite(planners, maps, courses, seeds, &seed_keys);
     const auto runs = shard.select(all);

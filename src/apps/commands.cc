@@ -1,5 +1,7 @@
 #include "apps/commands.h"
 
+#include "apps/input_checks.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -42,15 +44,17 @@ struct CommonOptions {
     cmd->add_option("--config", config_dir, "Parameter folder (default: config/ of the data root)");
     cmd->add_option("--set", sets, "Override one parameter: section.key=value (repeatable)");
   }
-  Config load() const {
-    Config cfg = config_dir.empty() ? Config::load_default() : Config::load_dir(config_dir);
-    for (const auto& s : sets) cfg.set(s);
-    return cfg;
-  }
+  Config load() const { return load_config(config_dir, sets); }
 };
 
-// "T,FX,FY,DURATION" → a push on the trunk.
-sim::Push parse_push(const std::string& text) {
+// A limit of config/run.yaml (run.limits.NAME).
+double limit(const Config& cfg, const std::string& name) {
+  return cfg.get_positive("run.limits." + name);
+}
+
+// "T,FX,FY,DURATION" → a push on the trunk: T in [0, run.limits.max_duration], DURATION in
+// (0, max_duration], each force within ±run.limits.max_push_force.
+sim::Push parse_push(const std::string& text, const Config& cfg) {
   std::stringstream ss(text);
   std::vector<double> v;
   std::string item;
@@ -63,9 +67,14 @@ sim::Push parse_push(const std::string& text) {
       throw_input_error("--push", 0, "", "'" + text + "' is not T,FX,FY,DURATION (numbers)");
     }
   }
-  if (v.size() != 4 || v[3] <= 0 || v[0] < 0)
-    throw_input_error("--push", 0, "",
-                      "'" + text + "' is not T,FX,FY,DURATION with T >= 0, DURATION > 0");
+  if (v.size() != 4)
+    throw_input_error("--push", 0, "", "'" + text + "' is not T,FX,FY,DURATION (4 numbers)");
+  const double t_max = limit(cfg, "max_duration"), f_max = limit(cfg, "max_push_force");
+  require_in("--push " + text + ": T", v[0], 0.0, t_max, false, "s", "run.limits.max_duration");
+  require_in("--push " + text + ": FX", v[1], -f_max, f_max, false, "N", "run.limits.max_push_force");
+  require_in("--push " + text + ": FY", v[2], -f_max, f_max, false, "N", "run.limits.max_push_force");
+  require_in("--push " + text + ": DURATION", v[3], 0.0, t_max, true, "s",
+             "run.limits.max_duration");
   sim::Push p;
   p.start = v[0];
   p.force = Vec3(v[1], v[2], 0.0);
@@ -227,14 +236,14 @@ void add_run(CLI::App& app) {
   opt.map = "sensed";
   static std::string family;
   static std::uint64_t family_seed = 0;
+  static CLI::Option *duration_opt, *goal_opt, *wbc_rate_opt, *frames_opt, *seed_opt;
   auto* terrain_opt = cmd->add_option(
       "--terrain", opt.terrain, "Built-in terrain name (see `quadstep terrains`) or a YAML file");
   auto* family_opt =
       cmd->add_option("--family", family,
                       "Walk an instance of a terrain family instead: a family file or a name of "
                       "terrains/families/ (with --seed; the instance is written to OUT/NAME.yaml)");
-  cmd->add_option("--seed", family_seed, "Instance of --family (1, 2, ...)")
-      ->check(CLI::PositiveNumber);
+  seed_opt = cmd->add_option("--seed", family_seed, "Instance of --family (1, 2, ...)");
   terrain_opt->excludes(family_opt);
   cmd->add_option("--controller", opt.controller,
                   "wbc (whole-body QP controller) or stand (joint PD + gravity compensation "
@@ -245,27 +254,30 @@ void add_run(CLI::App& app) {
       "coupled (CMA-ES planner, Sec. IV), decoupled (ARA* body path, footholds, quintic CoM, "
       "Sec. II-A; closed loop not yet judged), scripted (crawl to --goal) or none (stand still)");
   planner->capture_default_str();
-  cmd->add_option("--duration", duration,
-                  "Simulated seconds, an upper bound (default: run.time_base + run.time_per_metre "
-                  "x the course length when walking, run.stand_duration otherwise)")
-      ->check(CLI::PositiveNumber);
+  duration_opt = cmd->add_option(
+      "--duration", duration,
+      "Simulated seconds, an upper bound (default: run.time_base + run.time_per_metre x the "
+      "course length when walking, run.stand_duration otherwise; at most "
+      "run.limits.max_duration)");
   cmd->add_option("--map", opt.map,
                   "Terrain of the coupled planner: sensed (the terrain map built from the depth "
                   "sensor while it walks, config/mapping.yaml loop.*) or exact (ground truth)")
       ->capture_default_str();
-  cmd->add_option("--goal", goal, "Goal x in metres (default: the terrain's goal)");
+  goal_opt = cmd->add_option("--goal", goal,
+                             "Goal x in metres, on the terrain (default: the terrain's goal)");
   cmd->add_option("--push", pushes, "Push on the trunk: T,FX,FY,DURATION (s, N, N, s); repeatable");
-  cmd->add_option("--wbc-rate", wbc_rate,
-                  "Controller update rate in Hz (default: sim.control_rate_hz)")
-      ->check(CLI::PositiveNumber);
+  wbc_rate_opt = cmd->add_option("--wbc-rate", wbc_rate,
+                                 "Controller update rate in Hz (default: sim.control_rate_hz; "
+                                 "run.limits.min_wbc_rate to max_wbc_rate)");
   cmd->add_option("--out", out_dir, "Output folder (default: out/run/TERRAIN)");
   common.add_to(cmd);
   static double frames_period = 0.0;
   static bool no_pictures = false;
-  cmd->add_option("--frames", frames_period,
-                  "Render a frame of the robot every this many simulated seconds into OUT/frames "
-                  "(needs a display, e.g. xvfb-run; skipped with a message otherwise)")
-      ->check(CLI::PositiveNumber);
+  frames_opt = cmd->add_option(
+      "--frames", frames_period,
+      "Render a frame of the robot every this many simulated seconds into OUT/frames (at least "
+      "run.limits.min_frame_period; needs a display, e.g. xvfb-run; skipped with a message "
+      "otherwise)");
   cmd->add_flag("--no-pictures", no_pictures,
                 "Skip tracking.png, torques.png and top_view.png (and top_view_sensed.png)");
   static std::string video_file;
@@ -275,32 +287,44 @@ void add_run(CLI::App& app) {
                   "xvfb-run; skipped with a message otherwise)");
   cmd->callback([planner] {
     const Config cfg = common.load();
-    for (const auto& p : pushes) opt.pushes.push_back(parse_push(p));
-    if (wbc_rate > 0) opt.control_rate_hz = wbc_rate;
+    // Every value checked before anything is written or run.
+    const double max_duration = limit(cfg, "max_duration");
+    for (const auto& p : pushes) opt.pushes.push_back(parse_push(p, cfg));
+    if (wbc_rate_opt->count() > 0)
+      opt.control_rate_hz = require_in("--wbc-rate", wbc_rate, limit(cfg, "min_wbc_rate"),
+                                       limit(cfg, "max_wbc_rate"), false, "Hz",
+                                       "run.limits.min_wbc_rate, max_wbc_rate");
+    if (frames_opt->count() > 0)
+      require_in("--frames", frames_period, limit(cfg, "min_frame_period"), max_duration, false,
+                 "s", "run.limits.min_frame_period, max_duration");
+    if (duration_opt->count() > 0)
+      require_in("--duration", duration, 0.0, max_duration, true, "s", "run.limits.max_duration");
+    if (goal_opt->count() > 0 && !std::isfinite(goal))
+      throw_input_error("--goal", 0, "", "must be a finite number, got " + std::to_string(goal));
     // The stand controller cannot walk: without a planner named, it stands.
     if (opt.controller == "stand" && planner->count() == 0) opt.planner = "none";
     if (opt.controller == "stand" && opt.planner != "none")
       throw_input_error("--planner", 0, "",
                         "'" + opt.planner + "' needs --controller wbc (stand cannot walk)");
-    std::string instance_yaml, instance_name;
+    // The terrain: a family's instance (written to OUT once everything is checked) or a file.
+    std::optional<terrain::FamilyInstance> instance;
     if (!family.empty()) {
-      if (family_seed == 0) throw_input_error("--seed", 0, "", "is required with --family");
-      const terrain::FamilyInstance in =
-          terrain::TerrainFamily::load(family).instantiate(family_seed);
-      instance_yaml = in.yaml;
-      instance_name = in.name;
-      if (out_dir.empty()) out_dir = (std::filesystem::path("out") / "run" / in.name).string();
-      prepare_out_dir(out_dir);
-      opt.terrain = (std::filesystem::path(out_dir) / (in.name + ".yaml")).string();
-      write_file_atomic(opt.terrain, instance_yaml);
-      std::printf("terrain: %s (%s)\n", opt.terrain.c_str(), in.spec.description().c_str());
+      if (seed_opt->count() == 0) throw_input_error("--seed", 0, "", "is required with --family");
+      if (family_seed < 1) throw_input_error("--seed", 0, "", "must be at least 1");
+      instance = terrain::TerrainFamily::load(family).instantiate(family_seed);
+      if (out_dir.empty()) out_dir = (std::filesystem::path("out") / "run" / instance->name).string();
+      opt.terrain = (std::filesystem::path(out_dir) / (instance->name + ".yaml")).string();
     } else if (opt.terrain.empty()) {
       throw_input_error("--terrain", 0, "", "give --terrain NAME or --family FILE --seed N");
     }
-    const terrain::TerrainSpec spec = terrain::TerrainSpec::load(opt.terrain);
-    if (std::isfinite(goal)) opt.goal_x = goal;
+    const terrain::TerrainSpec spec =
+        instance ? instance->spec : terrain::TerrainSpec::load(opt.terrain);
+    if (goal_opt->count() > 0) {
+      require_goal_on("--goal", goal, spec);
+      opt.goal_x = goal;
+    }
     // The time limit: from the course length when walking.
-    if (std::isfinite(duration)) {
+    if (duration_opt->count() > 0) {
       opt.duration = duration;
     } else if (opt.planner == "none") {
       opt.duration = cfg.get_positive("run.stand_duration");
@@ -310,9 +334,16 @@ void add_run(CLI::App& app) {
     if (out_dir.empty())
       out_dir = (std::filesystem::path("out") / "run" / std::filesystem::path(opt.terrain).stem())
                     .string();
+    require_writable_dir("--out", out_dir);
+    if (!video_file.empty()) require_writable_file("--video", video_file);
+    if (instance) {
+      prepare_out_dir(out_dir);
+      write_file_atomic(opt.terrain, instance->yaml);
+      std::printf("terrain: %s (%s)\n", opt.terrain.c_str(), instance->spec.description().c_str());
+    }
     g_exit_code = walk_and_report(opt, cfg, out_dir, frames_period, !no_pictures,
-                                  cfg.get_positive("run.progress_period"), std::isfinite(duration),
-                                  video_file);
+                                  cfg.get_positive("run.progress_period"),
+                                  duration_opt->count() > 0, video_file);
   });
 }
 
@@ -325,11 +356,12 @@ void add_terrains(CLI::App& app) {
   static std::uint64_t seed = 0;
   cmd->add_option("--family", family,
                   "A terrain family: a file or a name of terrains/families/ (gap, stones, ...)");
-  cmd->add_option("--seed", seed, "The instance to write (1, 2, ...)")->check(CLI::PositiveNumber);
-  cmd->add_option("--out", out, "Write the instance here (a .yaml file) instead of to stdout");
-  cmd->callback([] {
+  auto* seed_opt = cmd->add_option("--seed", seed, "The instance to write (1, 2, ...)");
+  auto* out_opt =
+      cmd->add_option("--out", out, "Write the instance here (a .yaml file) instead of to stdout");
+  cmd->callback([seed_opt, out_opt] {
     if (family.empty()) {
-      if (seed != 0 || !out.empty())
+      if (seed_opt->count() > 0 || out_opt->count() > 0)
         throw_input_error("--family", 0, "", "is required with --seed and --out");
       for (const auto& name : terrain::TerrainSpec::builtin_names()) {
         const terrain::TerrainSpec t = terrain::TerrainSpec::load(name);
@@ -343,19 +375,16 @@ void add_terrains(CLI::App& app) {
       return;
     }
     const terrain::TerrainFamily f = terrain::TerrainFamily::load(family);
-    if (seed == 0) throw_input_error("--seed", 0, "", "is required with --family");
+    if (seed_opt->count() == 0) throw_input_error("--seed", 0, "", "is required with --family");
+    if (seed < 1) throw_input_error("--seed", 0, "", "must be at least 1");
+    if (out_opt->count() > 0) require_writable_file("--out", out);
     const terrain::FamilyInstance in = f.instantiate(seed);
     if (out.empty()) {
       std::fputs(in.yaml.c_str(), stdout);
       return;
     }
     const std::filesystem::path p(out);
-    if (p.has_parent_path()) {
-      std::error_code ec;
-      std::filesystem::create_directories(p.parent_path(), ec);
-      if (!std::filesystem::is_directory(p.parent_path()))
-        throw_input_error("--out", 0, "", "'" + p.parent_path().string() + "' cannot be created");
-    }
+    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
     write_file_atomic(p, in.yaml);
     std::printf("%s: %s -> %s\n", in.name.c_str(), in.spec.description().c_str(), out.c_str());
   });
@@ -382,6 +411,7 @@ void add_demo(CLI::App& app) {
     opt.map = "sensed";
     const terrain::TerrainSpec spec = terrain::TerrainSpec::load(opt.terrain);
     opt.duration = walking_time_limit(cfg, spec, spec.goal().x());
+    require_writable_dir("--out", out_dir);
     std::printf(
         "quadstep demo: HyQ (85 kg) on %s. The depth sensor scans the course, OctoMap fuses the "
         "points, the terrain map prices every 1 cm cell (Table I); the coupled planner (Sec. IV, "
@@ -401,12 +431,22 @@ void add_demo(CLI::App& app) {
 // run as it ends, a table per family and map (success rate, failures by class with their place),
 // OUT/bench.json and OUT/bench.md, the instances' terrain files in OUT/instances/. Returns 0 when
 // every run crossed, 3 otherwise.
+// Solver seeds of `bench`: at most run.limits.max_seeds of them, each in [1, max_seed].
+void check_seeds(const Config& cfg, const std::vector<int>& seeds) {
+  require_count("--seeds", seeds.size(), cfg.get_int_in("run.limits.max_seeds", 1, 1'000'000),
+                "run.limits.max_seeds");
+  for (int s : seeds)
+    require_in("--seeds", s, 1, limit(cfg, "max_seed"), false, "", "run.limits.max_seed");
+}
+
 int bench_families(const Config& cfg, std::vector<std::string> names, const std::string& instances,
                    const std::string& map_arg, std::vector<int> seeds, const std::string& out_dir) {
   if (names.size() == 1 && names[0] == "all") names = terrain::TerrainFamily::builtin_names();
   std::vector<terrain::TerrainFamily> fams;
   for (const auto& n : names) fams.push_back(terrain::TerrainFamily::load(n));
   const std::vector<std::uint64_t> ids = eval::parse_instances(instances, "--instances");
+  require_count("--instances", ids.size(), cfg.get_int_in("run.limits.max_seeds", 1, 1'000'000),
+                "run.limits.max_seeds");
   std::vector<std::string> maps;
   if (map_arg == "exact,sensed" || map_arg == "both")
     maps = {"exact", "sensed"};
@@ -415,6 +455,8 @@ int bench_families(const Config& cfg, std::vector<std::string> names, const std:
   else
     throw_input_error("--map", 0, "", "'" + map_arg + "' is not exact, sensed or exact,sensed");
   if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.family_seeds");
+  check_seeds(cfg, seeds);
+  require_writable_dir("--out", out_dir);
   const std::size_t total = fams.size() * ids.size() * maps.size() * seeds.size();
   std::printf("bench: %zu famil%s x %zu instance(s) x %zu map(s) x %zu seed(s) = %zu runs\n",
               fams.size(), fams.size() == 1 ? "y" : "ies", ids.size(), maps.size(), seeds.size(),
@@ -548,13 +590,15 @@ void add_bench(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--planner", planner, "coupled, decoupled or all (both, side by side)")
       ->capture_default_str();
-  cmd->add_option("--jobs", jobs, "Runs at once, each in its own process (default: the cores)")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs", jobs,
+                  "Runs at once, each in its own process (default: the cores; at most "
+                  "run.limits.max_jobs)");
   cmd->add_option("--shard", shard_text, "Run slice I of N of the suite (round robin), e.g. 2/4");
   cmd->add_option("--out", out_dir, "Output folder for bench.json")->capture_default_str();
   common.add_to(cmd);
   cmd->callback([] {
     Config cfg = common.load();
+    require_jobs(cfg, jobs);
     if (!families.empty()) {
       g_exit_code = bench_families(cfg, families, instances, map, seeds, out_dir);
       return;
@@ -569,7 +613,9 @@ void add_bench(CLI::App& app) {
       throw_input_error("--map", 0, "", "'" + map + "' is not exact or sensed");
     const std::vector<std::string> planners = parse_planners(planner);
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
+    check_seeds(cfg, seeds);
     const Shard shard = parse_shard(shard_text);
+    require_writable_dir("--out", out_dir);
     // A run's seed goes to the parameters that draw random numbers (report.seed_keys: the
     // CMA-ES seed, the depth noise on the sensed map), as in `quadstep report`; a planner and map
     // that draw none run once.

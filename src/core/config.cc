@@ -28,6 +28,29 @@ std::vector<std::string> split_dotted(const std::string& dotted) {
   return parts;
 }
 
+// Throws InputError (`from`: `key`: "must be a finite number") if a number of `value` where
+// `old` (the value it replaces) holds a number is NaN or infinite; lists and maps element-wise.
+void reject_non_finite(const YAML::Node& value, const YAML::Node& old, const std::string& from,
+                       const std::string& key) {
+  if (value.IsScalar() && old.IsScalar()) {
+    double v = 0.0;
+    try {
+      old.as<double>();
+      v = value.as<double>();
+    } catch (const YAML::Exception&) {
+      return;  // not a number, or replacing a non-number: Config::get checks the type
+    }
+    if (!std::isfinite(v)) throw_input_error(from, 0, key, "must be a finite number");
+  } else if (value.IsSequence() && old.IsSequence() && old.size() > 0) {
+    for (const auto& item : value) reject_non_finite(item, old[0], from, key);
+  } else if (value.IsMap() && old.IsMap()) {
+    for (const auto& kv : value) {
+      const YAML::Node o = old[kv.first.Scalar()];
+      if (o) reject_non_finite(kv.second, o, from, key + "." + kv.first.Scalar());
+    }
+  }
+}
+
 }  // namespace
 
 Config Config::load_dir(const std::filesystem::path& dir) {
@@ -162,24 +185,26 @@ std::vector<double> Config::get_list(const std::string& dotted, size_t expected_
 }
 
 void Config::set(const std::string& assignment) {
+  // Every error names the assignment as the user typed it.
+  const std::string from = "--set " + assignment;
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw_input_error("--set", 0, assignment, "expected section.key=value");
+    throw_input_error(from, 0, assignment, "expected section.key=value");
   const std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  if (!has(key)) throw_input_error("--set", 0, key, "no such parameter in config/");
+  if (!has(key)) throw_input_error(from, 0, key, "no such parameter in config/");
   const auto parts = split_dotted(key);
-  if (parts.size() < 2) throw_input_error("--set", 0, key, "name a key inside the section");
+  if (parts.size() < 2) throw_input_error(from, 0, key, "name a key inside the section");
   YAML::Node parsed;
   try {
     parsed = YAML::Load(value);
   } catch (const YAML::Exception& e) {
-    throw_input_error("--set", 0, key, "value '" + value + "' is not valid YAML");
+    throw_input_error(from, 0, key, "value '" + value + "' is not valid YAML");
   }
   // Same kind of value as the default: a number stays a number, a list a list.
   const YAML::Node old = node(key);
   if (old.IsScalar() && !parsed.IsScalar())
-    throw_input_error("--set", 0, key, "expects a single value");
+    throw_input_error(from, 0, key, "expects a single value");
   if (old.IsScalar()) {
     bool old_num = true, new_num = true;
     try {
@@ -193,16 +218,19 @@ void Config::set(const std::string& assignment) {
       new_num = false;
     }
     if (old_num && !new_num)
-      throw_input_error("--set", 0, key, "expects a number, got '" + value + "'");
+      throw_input_error(from, 0, key, "expects a number, got '" + value + "'");
   }
   if (old.IsSequence() && !parsed.IsSequence())
-    throw_input_error("--set", 0, key, "expects a list like [1, 2, 3]");
+    throw_input_error(from, 0, key, "expects a list like [1, 2, 3]");
   YAML::Node n;
   n.reset(sections_[parts.front()]);
   for (size_t i = 1; i + 1 < parts.size(); ++i) n.reset(n[parts[i]]);
-  reject_duplicate_keys(parsed, "--set " + assignment);
+  reject_duplicate_keys(parsed, from);
+  // No number of the config is NaN or infinite (Config::get rejects them when read): an override
+  // that gives one is rejected now, also for a key this command never reads.
+  reject_non_finite(parsed, old, from, key);
   n[parts.back()] = parsed;
-  overrides_[key] = "--set " + assignment;
+  overrides_[key] = from;
 }
 
 }  // namespace quadstep

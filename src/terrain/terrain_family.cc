@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "quadstep/core/error.h"
+#include "quadstep/core/input_limits.h"
 #include "quadstep/core/paths.h"
 
 namespace quadstep::terrain {
@@ -105,13 +106,6 @@ std::string num(double v) {
   return buf;
 }
 
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw_input_error(p.string(), 0, "", "cannot be read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Uniform draws from the raw 64-bit stream (std::uniform_real_distribution's output is not the
 // same across standard libraries).
@@ -379,7 +373,7 @@ TerrainFamily TerrainFamily::load(const std::string& name_or_path) {
   const std::filesystem::path p(name_or_path);
   const bool is_path = name_or_path.find('/') != std::string::npos || p.extension() == ".yaml" ||
                        p.extension() == ".yml";
-  if (is_path) return parse(read_text(p), p.string());
+  if (is_path) return parse(read_input_file(p), p.string());
   const auto file = data_path("terrains/families/" + name_or_path + ".yaml");
   if (!std::filesystem::is_regular_file(file)) {
     std::string list;
@@ -388,7 +382,7 @@ TerrainFamily TerrainFamily::load(const std::string& name_or_path) {
                       "unknown terrain family (built-in: " + list +
                           "; or give a path to a .yaml file)");
   }
-  return parse(read_text(file), file.string());
+  return parse(read_input_file(file), file.string());
 }
 
 TerrainFamily TerrainFamily::parse(const std::string& yaml_text, const std::string& file) {

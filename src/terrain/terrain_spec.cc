@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "quadstep/core/error.h"
+#include "quadstep/core/input_limits.h"
 #include "quadstep/core/paths.h"
 
 namespace quadstep::terrain {
@@ -96,6 +97,26 @@ class Reader {
     if (!(v > 0.0)) fail(n, field, "must be positive, got " + num(v));
     return v;
   }
+  // A position, m: |v| within run.limits.coordinate (config/run.yaml), so that no terrain asks
+  // for a costmap the memory cannot hold.
+  double coordinate(const YAML::Node& n, const std::string& field) const {
+    const double v = number(n, field);
+    const double lim = input_limits().coordinate;
+    if (std::abs(v) > lim)
+      fail(n, field, "must be within ±" + num(lim) + " m (run.limits.coordinate), got " + num(v));
+    return v;
+  }
+  // An extent, m: positive and at most run.limits.element_size.
+  double extent(const YAML::Node& n, const std::string& field) const {
+    const double v = positive(n, field);
+    check_extent(n, field, v);
+    return v;
+  }
+  void check_extent(const YAML::Node& n, const std::string& field, double v) const {
+    const double lim = input_limits().element_size;
+    if (v > lim)
+      fail(n, field, "must be at most " + num(lim) + " m (run.limits.element_size), got " + num(v));
+  }
   int count(const YAML::Node& n, const std::string& field, int min) const {
     if (!n.IsScalar()) fail(n, field, "must be an integer");
     int v;
@@ -111,12 +132,13 @@ class Reader {
     if (!n.IsScalar()) fail(n, field, "must be a string");
     return n.Scalar();
   }
+  // A list of `size` positions (each within run.limits.coordinate).
   std::vector<double> list(const YAML::Node& n, const std::string& field, size_t size) const {
     if (!n.IsSequence() || n.size() != size)
       fail(n, field, "must be a list of " + std::to_string(size) + " numbers");
     std::vector<double> out;
     for (size_t i = 0; i < size; ++i)
-      out.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
+      out.push_back(coordinate(n[i], field + "[" + std::to_string(i) + "]"));
     return out;
   }
   // A list of mappings (a missing or empty entry is an empty list).
@@ -147,13 +169,6 @@ std::string fmt(double v) {
 }
 std::string fmt3(double a, double b, double c) { return fmt(a) + " " + fmt(b) + " " + fmt(c); }
 
-std::string read_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw_input_error(p.string(), 0, "", "cannot be read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 }  // namespace
 
@@ -176,7 +191,7 @@ TerrainSpec TerrainSpec::load(const std::string& name_or_path) {
   const std::filesystem::path p(name_or_path);
   const bool is_path = name_or_path.find('/') != std::string::npos || p.extension() == ".yaml" ||
                        p.extension() == ".yml";
-  if (is_path) return parse(read_file(p), p.string());
+  if (is_path) return parse(read_input_file(p), p.string());
   const auto file = data_path("terrains/" + name_or_path + ".yaml");
   if (!std::filesystem::is_regular_file(file)) {
     std::string list;
@@ -184,7 +199,7 @@ TerrainSpec TerrainSpec::load(const std::string& name_or_path) {
     throw_input_error("terrain", 0, name_or_path,
                       "unknown terrain (built-in: " + list + "; or give a path to a .yaml file)");
   }
-  return parse(read_file(file), file.string());
+  return parse(read_input_file(file), file.string());
 }
 
 TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& file_label) {
@@ -209,20 +224,21 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
   t.source_ = r.text(r.required(top, "source"), "source");
   if (const auto* n = r.optional(top, "friction")) t.friction_ = r.positive(*n, "friction");
   if (const auto* n = r.optional(top, "min_allowed_height"))
-    t.min_allowed_height_ = r.number(*n, "min_allowed_height");
+    t.min_allowed_height_ = r.coordinate(*n, "min_allowed_height");
 
   const YAML::Node& start_node = r.required(top, "start");
   {
     const Fields f = r.fields(start_node, "start", {"x", "y", "yaw_deg"});
-    t.start_.x = r.number(r.required(f, "x"), "start.x");
-    t.start_.y = r.number(r.required(f, "y"), "start.y");
+    t.start_.x = r.coordinate(r.required(f, "x"), "start.x");
+    t.start_.y = r.coordinate(r.required(f, "y"), "start.y");
     if (const auto* n = r.optional(f, "yaw_deg"))
       t.start_.yaw = r.number(*n, "start.yaw_deg") * kDeg;
   }
   const YAML::Node& goal_node = r.required(top, "goal");
   {
     const Fields f = r.fields(goal_node, "goal", {"x", "y"});
-    t.goal_ = {r.number(r.required(f, "x"), "goal.x"), r.number(r.required(f, "y"), "goal.y")};
+    t.goal_ = {r.coordinate(r.required(f, "x"), "goal.x"),
+               r.coordinate(r.required(f, "y"), "goal.y")};
   }
 
   // Element names must be unique across all lists (they name the MJCF geoms).
@@ -245,9 +261,11 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     b.center = {c[0], c[1], c[2]};
     const YAML::Node& sn = r.required(f, "size");
     const auto s = r.list(sn, field + ".size", 3);
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
       if (!(s[k] > 0.0))
         r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));
+      r.check_extent(sn, field + ".size", s[k]);
+    }
     b.size = {s[0], s[1], s[2]};
     if (const auto* n = r.optional(f, "yaw_deg")) b.yaw = r.number(*n, field + ".yaw_deg") * kDeg;
     t.boxes_.push_back(b);
@@ -262,15 +280,15 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     m.name = read_name(f, field);
     const auto p = r.list(r.required(f, "from"), field + ".from", 3);
     m.from = {p[0], p[1], p[2]};
-    m.length = r.positive(r.required(f, "length"), field + ".length");
-    m.width = r.positive(r.required(f, "width"), field + ".width");
+    m.length = r.extent(r.required(f, "length"), field + ".length");
+    m.width = r.extent(r.required(f, "width"), field + ".width");
     const YAML::Node& an = r.required(f, "angle_deg");
     const double a = r.number(an, field + ".angle_deg");
     if (std::abs(a) > kMaxRampAngleDeg)
       r.fail(an, field + ".angle_deg", "must be within ±" + num(kMaxRampAngleDeg) + " degrees");
     m.angle = a * kDeg;
     if (const auto* n = r.optional(f, "yaw_deg")) m.yaw = r.number(*n, field + ".yaw_deg") * kDeg;
-    m.thickness = r.positive(r.required(f, "thickness"), field + ".thickness");
+    m.thickness = r.extent(r.required(f, "thickness"), field + ".thickness");
     t.ramps_.push_back(m);
   }
 
@@ -286,15 +304,19 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     h.center = {c[0], c[1]};
     const YAML::Node& sn = r.required(f, "size");
     const auto s = r.list(sn, field + ".size", 2);
-    for (int k = 0; k < 2; ++k)
+    for (int k = 0; k < 2; ++k) {
       if (!(s[k] > 0.0))
         r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));
+      r.check_extent(sn, field + ".size", s[k]);
+    }
     h.size = {s[0], s[1]};
-    h.base_z = r.number(r.required(f, "base_z"), field + ".base_z");
+    h.base_z = r.coordinate(r.required(f, "base_z"), field + ".base_z");
     h.rows = r.count(r.required(f, "rows"), field + ".rows", 2);
     h.cols = r.count(r.required(f, "cols"), field + ".cols", 2);
-    if (static_cast<long>(h.rows) * h.cols > 4'000'000)
-      r.fail(r.required(f, "rows"), field + ".rows", "rows * cols is too large");
+    if (static_cast<long>(h.rows) * h.cols > input_limits().heightfield_samples)
+      r.fail(r.required(f, "rows"), field + ".rows",
+             "rows * cols must be at most " + std::to_string(input_limits().heightfield_samples) +
+                 " (run.limits.heightfield_samples)");
     const YAML::Node& hn = r.required(f, "heights");
     const size_t expected = static_cast<size_t>(h.rows) * h.cols;
     if (!hn.IsSequence() || hn.size() != expected)
@@ -303,7 +325,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
                  (hn.IsSequence() ? ", got " + std::to_string(hn.size()) : ""));
     h.heights = r.list(hn, field + ".heights", expected);
     if (const auto* n = r.optional(f, "thickness"))
-      h.thickness = r.positive(*n, field + ".thickness");
+      h.thickness = r.extent(*n, field + ".thickness");
     t.heightfields_.push_back(h);
   }
 
@@ -311,6 +333,16 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     r.fail(root, "boxes", "the terrain has no element (boxes, ramps or heightfields)");
 
   t.finalize();
+  // The plan-view extent bounds the exact costmap (a 2 cm grid over it, build_cost_grid).
+  {
+    const Bounds& b = t.bounds_;
+    const double area = (b.max_x - b.min_x) * (b.max_y - b.min_y);
+    if (!(area <= input_limits().plan_area))
+      r.fail(root, "boxes",
+             "the terrain spans " + num(b.max_x - b.min_x) + " x " + num(b.max_y - b.min_y) +
+                 " m in plan, more than " + num(input_limits().plan_area) +
+                 " m² (run.limits.plan_area)");
+  }
 
   // The robot must start standing: every default-stance foot on a surface (and an allowed one).
   static const char* const kFootNames[] = {"LF", "RF", "LH", "RH"};

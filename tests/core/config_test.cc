@@ -61,17 +61,18 @@ std::string error_of(F&& f) {
 
 TEST(Config, NonFiniteNumbersAreRejectedNamingWhereTheyCameFrom) {
   Config cfg = Config::load_dir(make_config_dir());
-  // From an override: the message names the --set assignment, not the file.
-  cfg.set("wbc.gains.kp=.nan");
-  std::string m = error_of([&] { cfg.get<double>("wbc.gains.kp"); });
+  // From an override: rejected when set (also for a key no command reads), the message naming
+  // the --set assignment, not the file.
+  std::string m = error_of([&] { cfg.set("wbc.gains.kp=.nan"); });
   EXPECT_NE(m.find("--set wbc.gains.kp=.nan"), std::string::npos) << m;
   EXPECT_NE(m.find("finite"), std::string::npos) << m;
   EXPECT_EQ(m.find("wbc.yaml"), std::string::npos) << m;
-  cfg.set("wbc.gains.kp=.inf");
-  EXPECT_NE(error_of([&] { cfg.get_positive("wbc.gains.kp"); }).find("finite"), std::string::npos);
-  cfg.set("wbc.gains.list=[1, .nan, 3]");
-  EXPECT_NE(error_of([&] { cfg.get_list("wbc.gains.list", 3); }).find("--set wbc.gains.list"),
+  EXPECT_NE(error_of([&] { cfg.set("wbc.gains.kp=.inf"); }).find("finite"), std::string::npos);
+  EXPECT_NE(error_of([&] { cfg.set("wbc.gains.kp=-.inf"); }).find("finite"), std::string::npos);
+  EXPECT_NE(error_of([&] { cfg.set("wbc.gains.list=[1, .nan, 3]"); })
+                .find("--set wbc.gains.list=[1, .nan, 3]"),
             std::string::npos);
+  EXPECT_DOUBLE_EQ(cfg.get<double>("wbc.gains.kp"), 100.0);  // a rejected override changes nothing
   // From a file: the file and the line.
   const auto dir = make_config_dir();
   std::ofstream(dir / "wbc.yaml") << "gains:\n  kp: .nan\n";
