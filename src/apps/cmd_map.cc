@@ -227,7 +227,7 @@ void add_map_command(CLI::App& app) {
       for (const std::string& name : opt.families)
         families.push_back(terrain::TerrainFamily::load(name));
     } else {
-      terrain::TerrainSpec::load(opt.terrain);
+      terrain::TerrainSpec::load(opt.terrain, "--terrain");
     }
     require_writable_dir("--out", opt.out_dir);
     const std::filesystem::path dir(opt.out_dir);

@@ -275,9 +275,10 @@ void add_plan_command(CLI::App& app) {
     Config cfg = load_config(opt.config_dir, opt.sets);
     if (opt.map != "exact" && opt.map != "sensed")
       throw_input_error("--map", 0, "", "'" + opt.map + "' is not exact or sensed");
-    // The goal on the terrain and the output folder writable, checked before the scenario is
+    // The terrain, the goal on it and the output folder writable, checked before the scenario is
     // built (the sensed map's start scan is simulated).
-    if (opt.goal_x) require_goal_on("--goal", *opt.goal_x, terrain::TerrainSpec::load(opt.terrain));
+    const terrain::TerrainSpec spec = terrain::TerrainSpec::load(opt.terrain, "--terrain");
+    if (opt.goal_x) require_goal_on("--goal", *opt.goal_x, spec);
     require_writable_dir("--out", opt.out_dir);
     // The standing start of the closed loop (the robot placed at the terrain's start).
     eval::ScenarioOptions so;

@@ -111,6 +111,8 @@ double walking_time_limit(const Config& cfg, const terrain::TerrainSpec& spec, d
 int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const std::string& out_dir,
                     double frames_period, bool pictures, double progress_period, bool user_duration,
                     const std::string& video_file = "") {
+  // Every parameter the end of the run reads, read now: a bad value is found before the run.
+  const double goal_margin = cfg.get_positive("bench.goal_margin");
   prepare_out_dir(out_dir);
   eval::Scenario scenario(opt, cfg);
   const bool judged = planners::has_planner(opt.planner) && opt.controller == "wbc";
@@ -162,7 +164,7 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
   eval::RunMetrics metrics;
   std::optional<eval::CourseRun> run;
   if (course) {
-    run = course->finish(std::move(r), cfg.get_positive("bench.goal_margin"));
+    run = course->finish(std::move(r), goal_margin);
     metrics = run->result.metrics;
     r.csv = std::move(run->result.csv);
   } else {
@@ -197,8 +199,8 @@ int walk_and_report(const eval::ScenarioOptions& opt, const Config& cfg, const s
   }
   if (run && !metrics.crossed && !cut)
     std::printf("FAILED (%s at x %.2f m): %s\n",
-                run->failure(cfg.get_positive("bench.goal_margin")).kind.c_str(),
-                run->failure(cfg.get_positive("bench.goal_margin")).x,
+                run->failure(goal_margin).kind.c_str(),
+                run->failure(goal_margin).x,
                 metrics.course_result.c_str());
   std::vector<std::string> written = {"metrics.json", "log.csv"};
   if (pictures && !r.csv.empty()) {
@@ -310,7 +312,8 @@ void add_run(CLI::App& app) {
     std::optional<terrain::FamilyInstance> instance;
     if (!family.empty()) {
       if (seed_opt->count() == 0) throw_input_error("--seed", 0, "", "is required with --family");
-      if (family_seed < 1) throw_input_error("--seed", 0, "", "must be at least 1");
+      require_in("--seed", static_cast<double>(family_seed), 1, limit(cfg, "max_seed"), false, "",
+                 "run.limits.max_seed");
       instance = terrain::TerrainFamily::load(family).instantiate(family_seed);
       if (out_dir.empty()) out_dir = (std::filesystem::path("out") / "run" / instance->name).string();
       opt.terrain = (std::filesystem::path(out_dir) / (instance->name + ".yaml")).string();
@@ -318,7 +321,7 @@ void add_run(CLI::App& app) {
       throw_input_error("--terrain", 0, "", "give --terrain NAME or --family FILE --seed N");
     }
     const terrain::TerrainSpec spec =
-        instance ? instance->spec : terrain::TerrainSpec::load(opt.terrain);
+        instance ? instance->spec : terrain::TerrainSpec::load(opt.terrain, "--terrain");
     if (goal_opt->count() > 0) {
       require_goal_on("--goal", goal, spec);
       opt.goal_x = goal;
@@ -376,7 +379,10 @@ void add_terrains(CLI::App& app) {
     }
     const terrain::TerrainFamily f = terrain::TerrainFamily::load(family);
     if (seed_opt->count() == 0) throw_input_error("--seed", 0, "", "is required with --family");
-    if (seed < 1) throw_input_error("--seed", 0, "", "must be at least 1");
+    // (No --config here: the limit of the default config folder.)
+    const Config cfg = load_config("", {});
+    require_in("--seed", static_cast<double>(seed), 1, limit(cfg, "max_seed"), false, "",
+               "run.limits.max_seed");
     if (out_opt->count() > 0) require_writable_file("--out", out);
     const terrain::FamilyInstance in = f.instantiate(seed);
     if (out.empty()) {
@@ -409,7 +415,8 @@ void add_demo(CLI::App& app) {
     opt.controller = "wbc";
     opt.planner = "coupled";
     opt.map = "sensed";
-    const terrain::TerrainSpec spec = terrain::TerrainSpec::load(opt.terrain);
+    const terrain::TerrainSpec spec =
+        terrain::TerrainSpec::load(opt.terrain, cfg.origin("run.demo_terrain"));
     opt.duration = walking_time_limit(cfg, spec, spec.goal().x());
     require_writable_dir("--out", out_dir);
     std::printf(

@@ -132,14 +132,12 @@ class Reader {
     if (!n.IsScalar()) fail(n, field, "must be a string");
     return n.Scalar();
   }
-  // A list of `size` positions (each within run.limits.coordinate).
+  // A list of `size` positions (each within run.limits.coordinate), or of `size` numbers.
   std::vector<double> list(const YAML::Node& n, const std::string& field, size_t size) const {
-    if (!n.IsSequence() || n.size() != size)
-      fail(n, field, "must be a list of " + std::to_string(size) + " numbers");
-    std::vector<double> out;
-    for (size_t i = 0; i < size; ++i)
-      out.push_back(coordinate(n[i], field + "[" + std::to_string(i) + "]"));
-    return out;
+    return read_list(n, field, size, true);
+  }
+  std::vector<double> numbers(const YAML::Node& n, const std::string& field, size_t size) const {
+    return read_list(n, field, size, false);
   }
   // A list of mappings (a missing or empty entry is an empty list).
   std::vector<YAML::Node> items(const YAML::Node* n, const std::string& field) const {
@@ -151,6 +149,18 @@ class Reader {
   }
 
  private:
+  std::vector<double> read_list(const YAML::Node& n, const std::string& field, size_t size,
+                                bool positions) const {
+    if (!n.IsSequence() || n.size() != size)
+      fail(n, field, "must be a list of " + std::to_string(size) + " numbers");
+    std::vector<double> out;
+    for (size_t i = 0; i < size; ++i) {
+      const std::string f = field + "[" + std::to_string(i) + "]";
+      out.push_back(positions ? coordinate(n[i], f) : number(n[i], f));
+    }
+    return out;
+  }
+
   std::string file_;
 };
 
@@ -186,7 +196,7 @@ std::vector<std::string> TerrainSpec::builtin_names() {
   return names;
 }
 
-TerrainSpec TerrainSpec::load(const std::string& name_or_path) {
+TerrainSpec TerrainSpec::load(const std::string& name_or_path, const std::string& origin) {
   // A path (has a folder or a YAML extension) is read as is; anything else is a built-in name.
   const std::filesystem::path p(name_or_path);
   const bool is_path = name_or_path.find('/') != std::string::npos || p.extension() == ".yaml" ||
@@ -196,7 +206,7 @@ TerrainSpec TerrainSpec::load(const std::string& name_or_path) {
   if (!std::filesystem::is_regular_file(file)) {
     std::string list;
     for (const auto& n : builtin_names()) list += (list.empty() ? "" : ", ") + n;
-    throw_input_error("terrain", 0, name_or_path,
+    throw_input_error(origin, 0, name_or_path,
                       "unknown terrain (built-in: " + list + "; or give a path to a .yaml file)");
   }
   return parse(read_input_file(file), file.string());
@@ -260,7 +270,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     const auto c = r.list(r.required(f, "center"), field + ".center", 3);
     b.center = {c[0], c[1], c[2]};
     const YAML::Node& sn = r.required(f, "size");
-    const auto s = r.list(sn, field + ".size", 3);
+    const auto s = r.numbers(sn, field + ".size", 3);
     for (int k = 0; k < 3; ++k) {
       if (!(s[k] > 0.0))
         r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));
@@ -303,7 +313,7 @@ TerrainSpec TerrainSpec::parse(const std::string& yaml_text, const std::string& 
     const auto c = r.list(r.required(f, "center"), field + ".center", 2);
     h.center = {c[0], c[1]};
     const YAML::Node& sn = r.required(f, "size");
-    const auto s = r.list(sn, field + ".size", 2);
+    const auto s = r.numbers(sn, field + ".size", 2);
     for (int k = 0; k < 2; ++k) {
       if (!(s[k] > 0.0))
         r.fail(sn, field + ".size", "every extent must be positive, got " + num(s[k]));

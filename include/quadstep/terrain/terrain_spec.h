@@ -86,8 +86,9 @@ class TerrainSpec : public TerrainModel {
   static constexpr const char* kMjcfPrefix = "terrain_";
 
   // A path to a .yaml/.yml file, or a built-in name resolved to data_path("terrains/NAME.yaml").
-  // Throws InputError ("file:line: field: problem"); an unknown name lists the built-ins.
-  static TerrainSpec load(const std::string& name_or_path);
+  // Throws InputError ("file:line: field: problem"); an unknown name lists the built-ins, named
+  // as coming from `origin` (the command line's "--terrain", a config key).
+  static TerrainSpec load(const std::string& name_or_path, const std::string& origin = "terrain");
   // Parses YAML text; `file_label` names the source in error messages.
   static TerrainSpec parse(const std::string& yaml_text, const std::string& file_label);
   // Stems of data_path("terrains")/*.yaml, sorted.

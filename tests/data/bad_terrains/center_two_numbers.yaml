@@ -1,0 +1,7 @@
+name: center_two_numbers
+description: bad input case
+source: tests/data/bad_terrains (issue 26)
+start: {x: 0.0, y: 0.0}
+goal: {x: 2.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0], size: [6.0, 3.0, 0.1]}

@@ -1,0 +1,8 @@
+name: friction_negative
+description: bad input case
+source: tests/data/bad_terrains (issue 26)
+friction: -0.5
+start: {x: 0.0, y: 0.0}
+goal: {x: 2.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0, -0.05], size: [6.0, 3.0, 0.1]}

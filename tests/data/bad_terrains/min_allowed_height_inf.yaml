@@ -1,0 +1,8 @@
+name: min_allowed_height_inf
+description: bad input case
+source: tests/data/bad_terrains (issue 26)
+min_allowed_height: .inf
+start: {x: 0.0, y: 0.0}
+goal: {x: 2.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0, -0.05], size: [6.0, 3.0, 0.1]}

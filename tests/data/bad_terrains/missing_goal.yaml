@@ -1,0 +1,6 @@
+name: missing_goal
+description: bad input case
+source: tests/data/bad_terrains (issue 26)
+start: {x: 0.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0, -0.05], size: [6.0, 3.0, 0.1]}

@@ -1,0 +1,7 @@
+name: two_line_description
+description: "one\ntwo"
+source: x
+start: {x: 0.0, y: 0.0}
+goal: {x: 2.0, y: 0.0}
+boxes:
+  - {name: floor, center: [0.5, 0.0, -0.05], size: [6.0, 3.0, 0.1]}
