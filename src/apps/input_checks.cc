@@ -21,7 +21,13 @@ std::string num(double v) {
   return buf;
 }
 
-std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+// (Appended piece by piece: `"'" + std::string` trips GCC 12's false -Wrestrict.)
+std::string quoted(const std::filesystem::path& p) {
+  std::string q = "'";
+  q += p.string();
+  q += '\'';
+  return q;
+}
 
 // Why `dir` cannot take a new file, or "" if it can.
 std::string unwritable_reason(const std::filesystem::path& dir) {
@@ -55,6 +61,10 @@ Config load_config(const std::string& dir, const std::vector<std::string>& sets)
   Config cfg = dir.empty() ? Config::load_default() : Config::load_dir(dir);
   for (const auto& s : sets) cfg.set(s);
   install_input_limits(InputLimits::from_config(cfg));
+  // The controller rate of the config, in the range --wbc-rate has, named where it came from
+  // (eval::Scenario's own check names --wbc-rate, also for a value of --set or a file).
+  cfg.get_in("sim.control_rate_hz", cfg.get_positive("run.limits.min_wbc_rate"),
+             cfg.get_positive("run.limits.max_wbc_rate"));
   return cfg;
 }
 
