@@ -4,6 +4,11 @@
 // from (the option, `--set key=value` or file:line), and leaves nothing in the case's --out
 // folder; a valid one (code 0) prints no error and leaves no temporary file. Every bad case fails
 // before any simulation, so the whole corpus runs in seconds (the cases run a few at a time).
+// Four shards, round robin over the cases, so ctest runs them side by side. Under the sanitizers
+// (the ASan+UBSan build of `make test`) every process costs ~0.2 s of start and leak check, and
+// the whole corpus ~100 s of CPU: each shard there runs every second of its cases (each kind of
+// input has several cases, so every check still runs under ASan; all 388 passed under ASan once,
+// docs/hardening.md), the Release build all of them.
 #include <gtest/gtest.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -93,13 +98,27 @@ bool names_an_origin(const std::string& fragment) {
          fragment.find("is not a command") != std::string::npos;
 }
 
-TEST(BadInputCorpus, EveryCaseExitsWithItsCodeAndOneLineNamingTheOrigin) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
+constexpr size_t kStride = 2;  // under the sanitizers: every second case of a shard
+#else
+constexpr size_t kStride = 1;
+#endif
+constexpr int kShards = 4;
+
+class BadInputCorpus : public ::testing::TestWithParam<int> {};
+
+TEST_P(BadInputCorpus, EveryCaseExitsWithItsCodeAndOneLineNamingTheOrigin) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Case> cases = load_corpus("tests/data/bad_inputs.tsv");
-  ASSERT_GE(cases.size(), 250u);
+  const std::vector<Case> all = load_corpus("tests/data/bad_inputs.tsv");
+  ASSERT_GE(all.size(), 250u);
+  // This shard's cases: round robin over the corpus.
+  std::vector<Case> cases;
+  for (size_t i = static_cast<size_t>(GetParam()); i < all.size(); i += kShards * kStride)
+    cases.push_back(all[i]);
 
   // The placeholders' files and folders.
-  const fs::path tmp = fs::temp_directory_path() / ("quadstep_corpus_" + std::to_string(getpid()));
+  const fs::path tmp = fs::temp_directory_path() / ("quadstep_corpus_" + std::to_string(getpid()) +
+                                                    "_" + std::to_string(GetParam()));
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   const fs::path file = tmp / "a_file";
@@ -167,9 +186,12 @@ TEST(BadInputCorpus, EveryCaseExitsWithItsCodeAndOneLineNamingTheOrigin) {
                                      << cases[i].args << "`: " << problems[i];
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%zu cases in %.1f s, %u at once\n", cases.size(), wall, n);
+  std::printf("shard %d of %d: %zu of the %zu cases in %.1f s, %u at once\n", GetParam() + 1,
+              kShards, cases.size(), all.size(), wall, n);
   if (ro != "/proc/self") fs::permissions(ro, fs::perms::owner_all);
   fs::remove_all(tmp);
 }
+
+INSTANTIATE_TEST_SUITE_P(Shards, BadInputCorpus, ::testing::Range(0, kShards));
 
 }  // namespace
