@@ -681,6 +681,10 @@ void add_bench(CLI::App& app) {
     if (seeds.empty()) seeds = cfg.get<std::vector<int>>("bench.seeds");
     check_seeds(cfg, seeds);
     const Shard shard = parse_shard(shard_text);
+    // The disturbances checked before anything runs (the runs may be other processes).
+    (void)eval::model_error(cfg);
+    for (const eval::SuiteCourse& k : courses)
+      (void)eval::push_campaign(cfg, k.terrain, k.goal, seeds.front());
     require_writable_dir("--out", out_dir);
     // A run's seed goes to the parameters that draw random numbers (report.seed_keys: the
     // CMA-ES seed, the depth noise on the sensed map), as in `quadstep report`; a planner and map

@@ -195,22 +195,31 @@ CourseRun run_course(ScenarioOptions options, const Config& config) {
   return recorder.finish(std::move(result), config.get_positive("bench.goal_margin"));
 }
 
+namespace {
+std::string count_fit_message(double window, double spacing) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "does not fit the walking window of %.1f s with bench.pushes.spacing %.1f s apart",
+                window, spacing);
+  return buf;
+}
+}  // namespace
+
 std::vector<sim::Push> push_campaign(const Config& config, const std::string& terrain,
                                      std::optional<double> goal_x, int seed) {
   std::vector<sim::Push> out;
   const long count = config.get_int_in("bench.pushes.count", 0, 100);
-  if (count == 0) return out;
   const double force = config.get_in("bench.pushes.force", 0.0, 10000.0);
   const double duration = config.get_in("bench.pushes.duration", 0.001, 10.0);
   const double start = config.get_in("bench.pushes.start", 0.0, 600.0);
   const double per_metre = config.get_in("bench.pushes.per_metre", 0.0, 600.0);
   const double spacing = config.get_in("bench.pushes.spacing", 0.0, 600.0);
+  if (count == 0) return out;
   const terrain::TerrainSpec spec = terrain::TerrainSpec::load(terrain);
   const double length = std::abs(goal_x.value_or(spec.goal().x()) - spec.start().x);
   const double window = per_metre * length;
   if (static_cast<double>(count - 1) * spacing > window)
-    config.fail("bench.pushes.count", "does not fit the walking window " +
-                                          std::to_string(window) + " s at the spacing");
+    config.fail("bench.pushes.count", count_fit_message(window, spacing));
   // The seed and the terrain's name (FNV-1a) into one stream.
   std::uint64_t h = 1469598103934665603ULL;
   for (char ch : spec.name()) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;

@@ -48,14 +48,7 @@ class ScanningSource final : public sim::ReferenceSource {
 
 }  // namespace
 
-Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
-    : opt_(opt), cfg_(cfg), terrain_(terrain::TerrainSpec::load(opt.terrain)) {
-  terrain_.set_min_friction(cfg.get_in("mapping.terrain.features.friction.min", 0.0, 10.0));
-  const std::string robot_xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
-  world_ = std::make_unique<sim::World>(terrain_, robot_xml);
-  model_ = std::make_unique<robot::RobotModel>(robot_xml);
-  // A model error of the simulated robot only (config/sim.yaml model_error; --payload,
-  // --mass-error): the controller's model_ keeps the nominal masses.
+sim::World::ModelError model_error(const Config& cfg) {
   sim::World::ModelError me;
   me.mass_scale = cfg.get_in("sim.model_error.mass_scale", 0.5, 2.0);
   me.payload_kg = cfg.get_in("sim.model_error.payload_kg", 0.0, 100.0);
@@ -67,6 +60,18 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
       cfg.fail("sim.model_error.payload_offset", "every offset must be within ±1 m");
     me.payload_offset[k] = off[k];
   }
+  return me;
+}
+
+Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
+    : opt_(opt), cfg_(cfg), terrain_(terrain::TerrainSpec::load(opt.terrain)) {
+  terrain_.set_min_friction(cfg.get_in("mapping.terrain.features.friction.min", 0.0, 10.0));
+  const std::string robot_xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
+  world_ = std::make_unique<sim::World>(terrain_, robot_xml);
+  model_ = std::make_unique<robot::RobotModel>(robot_xml);
+  // A model error of the simulated robot only (config/sim.yaml model_error; --payload,
+  // --mass-error): the controller's model_ keeps the nominal masses.
+  const sim::World::ModelError me = model_error(cfg);
   if (me.mass_scale != 1.0 || me.payload_kg > 0.0) world_->apply_model_error(me);
   world_->reset(model_->default_posture());
 

@@ -23,6 +23,7 @@
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/mapping/map_accuracy.h"
 #include "quadstep/plan/reference_source.h"
+#include "quadstep/sim/world.h"
 #include "quadstep/planners/scripted_crawl.h"
 #include "quadstep/robot/robot_model.h"
 #include "quadstep/terrain/terrain_model.h"
@@ -61,6 +62,10 @@ struct ScenarioResult {
   std::string csv;
   MapStats map;
 };
+
+// The simulated robot's model error of config/sim.yaml model_error, checked (InputError naming
+// the key and where its value came from).
+sim::World::ModelError model_error(const Config& config);
 
 class Scenario {
  public:
