@@ -20,7 +20,7 @@ weights:                       # Q of eq. (21) and W of eq. (20)
   regularization_qdd: 1.0e-6       # keeps the problem strictly convex; far below the tasks
   regularization_force: 1.0e-8     # per N²: picks the least-norm (cone-centred) force split
 friction:                      # eqs. (27)-(28)
-  mu: 0.7                          # the paper's conservative estimate (Sec. VI-D); where the terrain says nothing
+  mu: 0.7                          # the paper's conservative estimate (Sec. VI-D); where the terrain says nothing; [0.01, 5]
   from_terrain: true               # μ at each foot from the terrain (its `friction`, per element); ours
   inner_pyramid: true              # μ/√2 per tangent: the square pyramid inside the true cone
   terrain_normal: true             # cones about the terrain normal (false: world z)

@@ -100,7 +100,7 @@ WbcParams WbcParams::from_config(const Config& cfg, const std::string& s) {
   p.w_base = get_vec3(cfg, s + ".weights.base");
   p.w_qdd = cfg.get_positive(s + ".weights.regularization_qdd");
   p.w_force = cfg.get_positive(s + ".weights.regularization_force");
-  p.friction = cfg.get_positive(s + ".friction.mu");
+  p.friction = cfg.get_in(s + ".friction.mu", 0.01, 5.0);
   p.friction_from_terrain = cfg.get<bool>(s + ".friction.from_terrain");
   p.inner_pyramid = cfg.get<bool>(s + ".friction.inner_pyramid");
   p.use_terrain_normal = cfg.get<bool>(s + ".friction.terrain_normal");

@@ -71,6 +71,11 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
   model_ = std::make_unique<robot::RobotModel>(robot_xml);
   // A model error of the simulated robot only (config/sim.yaml model_error; --payload,
   // --mass-error): the controller's model_ keeps the nominal masses.
+  // The loop's parameters checked now, before any work (they are read again by run()).
+  (void)cfg.get_in("sim.settle_time", 0.0, 60.0);
+  (void)cfg.get_in("sim.fall_min_base_height", 0.01, 1.0);
+  (void)cfg.get_in("sim.fall_max_tilt", 0.01, 1.57);
+  (void)cfg.get_in("sim.log_rate_hz", 1.0, 1000.0);
   const sim::World::ModelError me = model_error(cfg);
   if (me.mass_scale != 1.0 || me.payload_kg > 0.0) world_->apply_model_error(me);
   world_->reset(model_->default_posture());
@@ -212,13 +217,13 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   sim::RunOptions run;
   run.duration = opt_.duration;
   run.control_rate_hz = control_rate_hz_;
-  run.settle_time = cfg_.get<double>("sim.settle_time");
-  run.fall_min_base_height = cfg_.get<double>("sim.fall_min_base_height");
-  run.fall_max_tilt = cfg_.get_positive("sim.fall_max_tilt");
+  run.settle_time = cfg_.get_in("sim.settle_time", 0.0, 60.0);
+  run.fall_min_base_height = cfg_.get_in("sim.fall_min_base_height", 0.01, 1.0);
+  run.fall_max_tilt = cfg_.get_in("sim.fall_max_tilt", 0.01, 1.57);
   run.pushes = opt_.pushes;
   run.stop_when_finished = opt_.planner != "none";
 
-  RunRecorder recorder(*world_, opt_.log ? cfg_.get<double>("sim.log_rate_hz") : 0.0);
+  RunRecorder recorder(*world_, opt_.log ? cfg_.get_in("sim.log_rate_hz", 1.0, 1000.0) : 0.0);
   sim::Runner runner(*world_, *controller_, source);
   const sim::RunSummary summary = runner.run(run, [&](const sim::StepSample& s) {
     recorder.observe(s);
