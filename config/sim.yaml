@@ -14,3 +14,8 @@ model_error:
   mass_scale: 1.0                   # every link's mass and inertia × this; [0.5, 2]
   payload_kg: 0.0                   # a point payload on the trunk, kg; [0, 100]
   payload_offset: [0.0, 0.0, 0.0]   # where, m from the trunk's CoM in the trunk frame; |·| ≤ 1
+# Gaussian noise on the joint torques the actuators apply (issue 26 item 5), N·m standard
+# deviation, a new draw every physics step; the controller does not see it. Ours: 0 (off).
+torque_noise:
+  std: 0.0       # [0, 100]
+  seed: 1

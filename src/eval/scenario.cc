@@ -76,6 +76,8 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
   (void)cfg.get_in("sim.fall_min_base_height", 0.01, 1.0);
   (void)cfg.get_in("sim.fall_max_tilt", 0.01, 1.57);
   (void)cfg.get_in("sim.log_rate_hz", 1.0, 1000.0);
+  (void)cfg.get_in("sim.torque_noise.std", 0.0, 100.0);
+  (void)cfg.get_int_in("sim.torque_noise.seed", 0, 1000000000);
   const sim::World::ModelError me = model_error(cfg);
   if (me.mass_scale != 1.0 || me.payload_kg > 0.0) world_->apply_model_error(me);
   world_->reset(model_->default_posture());
@@ -220,6 +222,8 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   run.settle_time = cfg_.get_in("sim.settle_time", 0.0, 60.0);
   run.fall_min_base_height = cfg_.get_in("sim.fall_min_base_height", 0.01, 1.0);
   run.fall_max_tilt = cfg_.get_in("sim.fall_max_tilt", 0.01, 1.57);
+  run.torque_noise = cfg_.get_in("sim.torque_noise.std", 0.0, 100.0);
+  run.torque_noise_seed = static_cast<std::uint64_t>(cfg_.get_int_in("sim.torque_noise.seed", 0, 1000000000));
   run.pushes = opt_.pushes;
   run.stop_when_finished = opt_.planner != "none";
 

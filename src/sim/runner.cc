@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <random>
 
 #include "quadstep/core/math.h"
 
@@ -25,6 +26,9 @@ RunSummary Runner::run(const RunOptions& opt,
   double finished_at = -1.0;
   const auto wall0 = std::chrono::steady_clock::now();
   control::RobotState state = world_.state();
+  std::mt19937_64 noise_rng(opt.torque_noise_seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  VecJ applied = VecJ::Zero();
   for (long k = 0; k < steps; ++k) {
     state = world_.state();
     // Pushes are applied in world frame on the trunk while active.
@@ -43,7 +47,13 @@ RunSummary Runner::run(const RunOptions& opt,
     }
     controller_.torques(state, tau);
     if (observer) observer(StepSample{state, ref, tau, world_, tick});
-    world_.step(tau);
+    // The actuators' torque error, unknown to the controller (issue 26 item 5).
+    if (opt.torque_noise > 0.0) {
+      for (int j = 0; j < kNumJoints; ++j) applied[j] = tau[j] + opt.torque_noise * noise(noise_rng);
+      world_.step(applied);
+    } else {
+      world_.step(tau);
+    }
 
     if (world_.diverged()) {
       out.diverged = true;

@@ -11,6 +11,7 @@
 #include "quadstep/core/paths.h"
 #include "quadstep/eval/course_run.h"
 #include "quadstep/eval/family_suite.h"
+#include "quadstep/eval/scenario.h"
 #include "quadstep/robot/robot_model.h"
 #include "quadstep/sim/world.h"
 #include "quadstep/terrain/terrain_spec.h"
@@ -109,6 +110,32 @@ TEST(ModelError, FlatGroundIsCrossedWithAnUnknownPayloadAndUnderAPush) {
     const eval::CourseRun pushed = walk_flat(pc, seed);
     EXPECT_TRUE(pushed.crossed(0.1)) << "push, seed " << seed << ": " << pushed.verdict(0.1);
   }
+}
+
+
+// Joint-torque noise (sim.torque_noise): the robot standing under the WBC for 1 s ends elsewhere
+// with it than without it, the same with the same seed, elsewhere with another seed.
+TEST(TorqueNoise, IsAppliedSeededAndUnknownToTheController) {
+  auto end_base = [](double std_nm, int seed) {
+    Config cfg = Config::load_default();
+    cfg.set("sim.torque_noise.std=" + std::to_string(std_nm));
+    cfg.set("sim.torque_noise.seed=" + std::to_string(seed));
+    eval::ScenarioOptions o;
+    o.terrain = "flat";
+    o.controller = "wbc";
+    o.planner = "none";
+    o.duration = 1.0;
+    o.log = false;
+    eval::Scenario sc(o, cfg);
+    const eval::ScenarioResult r = sc.run();
+    EXPECT_FALSE(r.metrics.fell);
+    return r.metrics.end_base;
+  };
+  const Vec3 quiet = end_base(0.0, 1);
+  const Vec3 noisy = end_base(5.0, 1);
+  EXPECT_GT((noisy - quiet).norm(), 1e-6);
+  EXPECT_EQ((end_base(5.0, 1) - noisy).norm(), 0.0);
+  EXPECT_GT((end_base(5.0, 2) - noisy).norm(), 1e-6);
 }
 
 }  // namespace

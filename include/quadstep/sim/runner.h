@@ -3,6 +3,7 @@
 // the model's 1 kHz; the controller's update() at `control_rate_hz`; the reference sampled from a
 // ReferenceSource at each controller update; an optional push on the trunk. Simulated time is
 // deterministic; wall-clock time is only measured.
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct RunOptions {
   bool stop_when_finished = true;  // stop when the reference source is finished (+ settle time)
   double settle_time = 1.0;        // s simulated after the source finished
   std::vector<Push> pushes;
+  // Gaussian noise on every joint torque the actuators apply, N·m (standard deviation), drawn
+  // each physics step from a stream seeded by torque_noise_seed; the controller does not see it.
+  double torque_noise = 0.0;
+  std::uint64_t torque_noise_seed = 1;
   // Fall criteria: any non-foot robot geom touching the terrain, base lower than this above
   // the terrain under it, or roll/pitch beyond this angle.
   double fall_min_base_height = 0.25;
