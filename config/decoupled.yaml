@@ -65,11 +65,10 @@ edge_cost:
   # 1.15 × the map's mean cost (0.02-0.1 on these courses: nearly the free-space assumption of
   # planning in unknown terrain); ours a constant of that size, independent of the search order
   # and of how much has been mapped: 0.1, a little dearer than cheap known ground (flat ≈ 0), so a
-  # path runs on into the unmapped part ahead and is replanned there. Measured (sensed map,
-  # docs/decoupled-planner.md): at 0.5 the windows' k cheapest cells pulled the body path sideways
-  # towards seen ground (a 25 cm side step at the first pose on the pallet and the stairs, a hind
-  # foot's region then in unseen ground: stopped at the start; the ramps' paths drifted to a
-  # side edge); at 0.1 the pallet 4 of 4 (0.5: 2 of 4), the stones 3 of 4 either way.
+  # path runs on into the unmapped part ahead and is replanned there. Measured on the sensed map
+  # (docs/decoupled-planner.md), seeds 1-4, crossed with 0.1 / 0.5: stepping stones 1 / 1, pallet
+  # 4 / 3, ramp15 0 / 1, ramp20 0 / 0 of 4 (no clear difference; 0.5 also pulled the first pose
+  # 25 cm sideways towards seen ground on the pallet, a hind foot's region then unseen).
   unknown_cost: 0.1
   terrain_weight: 1.0       # weight of the mean window cost; authors (sum of features) 1
   # Added per leg whose window has no cell that is unknown or below footholds.terrain_threshold
