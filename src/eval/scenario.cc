@@ -69,15 +69,16 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
   const std::string robot_xml = data_path(cfg.get<std::string>("sim.robot_model")).string();
   world_ = std::make_unique<sim::World>(terrain_, robot_xml);
   model_ = std::make_unique<robot::RobotModel>(robot_xml);
+  // The loop's parameters, read (and range-checked) once, before any work; run() uses them.
+  loop_.settle_time = cfg.get_in("sim.settle_time", 0.0, 60.0);
+  loop_.fall_min_base_height = cfg.get_in("sim.fall_min_base_height", 0.01, 1.0);
+  loop_.fall_max_tilt = cfg.get_in("sim.fall_max_tilt", 0.01, 1.57);
+  loop_.torque_noise = cfg.get_in("sim.torque_noise.std", 0.0, 100.0);
+  loop_.torque_noise_seed =
+      static_cast<std::uint64_t>(cfg.get_int_in("sim.torque_noise.seed", 0, 1000000000));
+  log_rate_hz_ = cfg.get_in("sim.log_rate_hz", 1.0, 1000.0);
   // A model error of the simulated robot only (config/sim.yaml model_error; --payload,
   // --mass-error): the controller's model_ keeps the nominal masses.
-  // The loop's parameters checked now, before any work (they are read again by run()).
-  (void)cfg.get_in("sim.settle_time", 0.0, 60.0);
-  (void)cfg.get_in("sim.fall_min_base_height", 0.01, 1.0);
-  (void)cfg.get_in("sim.fall_max_tilt", 0.01, 1.57);
-  (void)cfg.get_in("sim.log_rate_hz", 1.0, 1000.0);
-  (void)cfg.get_in("sim.torque_noise.std", 0.0, 100.0);
-  (void)cfg.get_int_in("sim.torque_noise.seed", 0, 1000000000);
   const sim::World::ModelError me = model_error(cfg);
   if (me.mass_scale != 1.0 || me.payload_kg > 0.0) world_->apply_model_error(me);
   world_->reset(model_->default_posture());
@@ -216,18 +217,13 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
     scanning = std::make_unique<ScanningSource>(wrapped, *pipeline_, *world_, planner.get());
   sim::ReferenceSource& source = scanning ? *scanning : wrapped;
 
-  sim::RunOptions run;
+  sim::RunOptions run = loop_;
   run.duration = opt_.duration;
   run.control_rate_hz = control_rate_hz_;
-  run.settle_time = cfg_.get_in("sim.settle_time", 0.0, 60.0);
-  run.fall_min_base_height = cfg_.get_in("sim.fall_min_base_height", 0.01, 1.0);
-  run.fall_max_tilt = cfg_.get_in("sim.fall_max_tilt", 0.01, 1.57);
-  run.torque_noise = cfg_.get_in("sim.torque_noise.std", 0.0, 100.0);
-  run.torque_noise_seed = static_cast<std::uint64_t>(cfg_.get_int_in("sim.torque_noise.seed", 0, 1000000000));
   run.pushes = opt_.pushes;
   run.stop_when_finished = opt_.planner != "none";
 
-  RunRecorder recorder(*world_, opt_.log ? cfg_.get_in("sim.log_rate_hz", 1.0, 1000.0) : 0.0);
+  RunRecorder recorder(*world_, opt_.log ? log_rate_hz_ : 0.0);
   sim::Runner runner(*world_, *controller_, source);
   const sim::RunSummary summary = runner.run(run, [&](const sim::StepSample& s) {
     recorder.observe(s);

@@ -574,10 +574,24 @@ void TerrainSpec::set_cost_params(const HeightDeviationParams& p) {
   build_cost_grid();
 }
 
+bool TerrainSpec::has_friction_below(double mu) const {
+  if (friction_ < mu) return true;
+  for (const auto& b : boxes_)
+    if (b.friction < mu) return true;  // NaN (the terrain's) compares false
+  for (const auto& m : ramps_)
+    if (m.friction < mu) return true;
+  for (const auto& h : heightfields_)
+    if (h.friction < mu) return true;
+  return false;
+}
+
 void TerrainSpec::set_min_friction(double mu) {
   if (mu == min_friction_) return;
+  // The costmap changes only if a surface lies below the old or the new threshold (the built-in
+  // terrains are all 0.7: no second build after load).
+  const bool changes = has_friction_below(std::max(mu, min_friction_));
   min_friction_ = mu;
-  build_cost_grid();
+  if (changes) build_cost_grid();
 }
 
 void TerrainSpec::build_cost_grid() {
@@ -603,7 +617,7 @@ void TerrainSpec::build_cost_grid() {
   height_deviation_cost_layer(heights, grid_nx_, grid_ny_, res, cost_params_, cost_grid_);
   drop_cost_layer(heights, grid_nx_, grid_ny_, res, DropParams{}, cost_grid_);
   // Too slippery for a foothold: the friction rule (set_min_friction).
-  if (min_friction_ > 0.0)
+  if (min_friction_ > 0.0 && has_friction_below(min_friction_))
     for (int iy = 0; iy < grid_ny_; ++iy)
       for (int ix = 0; ix < grid_nx_; ++ix)
         if (friction((ix0 + ix) * res, (iy0 + iy) * res) < min_friction_)

@@ -23,6 +23,7 @@
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/mapping/map_accuracy.h"
 #include "quadstep/plan/reference_source.h"
+#include "quadstep/sim/runner.h"
 #include "quadstep/sim/world.h"
 #include "quadstep/planners/scripted_crawl.h"
 #include "quadstep/robot/robot_model.h"
@@ -109,6 +110,8 @@ class Scenario {
   bool have_plan_ = false;
   SourceWrapper wrap_;
   double control_rate_hz_ = 250.0;
+  sim::RunOptions loop_;      // settle time, fall criteria, torque noise (config/sim.yaml)
+  double log_rate_hz_ = 100.0;
   std::unique_ptr<mapping::TerrainPipeline> pipeline_;
   int start_scans_ = 0;
 };

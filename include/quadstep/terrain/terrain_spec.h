@@ -142,6 +142,8 @@ class TerrainSpec : public TerrainModel {
   // Cells whose friction (friction()) is below mu cost the maximum (0: no such rule); rebuilds.
   void set_min_friction(double mu);
   double min_friction() const { return min_friction_; }
+  // Whether the terrain's or an element's friction is below mu.
+  bool has_friction_below(double mu) const;
   const HeightDeviationParams& cost_params() const { return cost_params_; }
   // The grid behind cost(): cell (ix, iy) is centred at (origin.x + ix * kCostCellSize, ...),
   // values at index iy * nx + ix.
