@@ -21,6 +21,18 @@ if(QUADSTEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The fuzz build (fuzz/README.md, `make fuzz`): clang's libFuzzer with ASan and UBSan; every
+# library instrumented for coverage, only the fuzz targets linked with libFuzzer's main.
+option(QUADSTEP_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(QUADSTEP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QUADSTEP_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  set(QUADSTEP_BENCH OFF CACHE BOOL "" FORCE)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -138,6 +150,22 @@ if(app_srcs AND TARGET quadstep_eval)
     gtest_discover_tests(apps_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
+endif()
+
+# Fuzz targets: one binary per fuzz/fuzz_*.cc, with only the libraries (and, for the scene, the
+# one source file) it reads, so that the fuzz build compiles a fraction of the project.
+if(QUADSTEP_FUZZ)
+  add_executable(fuzz_terrain_yaml fuzz/fuzz_terrain_yaml.cc)
+  target_link_libraries(fuzz_terrain_yaml PRIVATE quadstep_terrain)
+  add_executable(fuzz_config fuzz/fuzz_config.cc)
+  target_link_libraries(fuzz_config PRIVATE quadstep_core)
+  add_executable(fuzz_mjcf fuzz/fuzz_mjcf.cc src/sim/scene.cc)
+  target_link_libraries(fuzz_mjcf PRIVATE quadstep_terrain mujoco::mujoco tinyxml2::tinyxml2)
+  foreach(t fuzz_terrain_yaml fuzz_config fuzz_mjcf)
+    target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/fuzz)
+    target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+    set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  endforeach()
 endif()
 
 # Benchmarks: one binary per bench/*_bench.cc, linked against everything it may touch.

@@ -6,7 +6,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 SANITIZE ?= 1
 
-.PHONY: deps build build-asan test test-release test-asan test-install demo bench format clean
+.PHONY: deps build build-asan test test-release test-asan test-install fuzz fuzz-smoke demo bench format clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -84,10 +84,23 @@ test-asan: build-asan
 	cd $(ASAN_BUILD) && env -u DISPLAY ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) -E '$(ASAN_SKIP)'
 
+# The libFuzzer targets (fuzz/README.md): the terrain and family YAML, the config files with
+# --set overrides, the scene assembly and its MuJoCo load; clang with ASan and UBSan, in
+# build-fuzz (core, terrain and the scene only: ~30 s to build). `make test` runs each 60 s,
+# side by side; `make fuzz` 30 minutes each (FUZZ_SECONDS), the issue's bar.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 1800
+
+fuzz-smoke: deps
+	bash scripts/fuzz.sh 60 $(FUZZ_BUILD)
+
+fuzz: deps
+	bash scripts/fuzz.sh $(FUZZ_SECONDS) $(FUZZ_BUILD)
+
 ifeq ($(SANITIZE),1)
-test: test-release test-asan
+test: test-release test-asan fuzz-smoke
 else
-test: test-release
+test: test-release fuzz-smoke
 endif
 
 demo: build
@@ -100,4 +113,4 @@ format:
 	clang-format -i $$(git ls-files '*.h' '*.cc')
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)

@@ -14,6 +14,8 @@ PACKAGES=(
   libstb-dev
   xvfb xauth libglfw3-dev libgl-dev libgl1-mesa-dri libglx-mesa0
   clang-format
+  # clang and its runtimes (libFuzzer, ASan, UBSan): the fuzz targets (fuzz/, make fuzz-smoke)
+  clang libclang-rt-14-dev
   # python3: scripts/mutation_check.py
   python3
   # chromium: tests/apps/report_test.cc opens report/index.html in headless Chromium

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;
-    for (const CLI::App* sub : app.get_subcommands(std::function<bool(const CLI::App*)>{})) {
+    const CLI::App& const_app = app;  // (the const overload: the non-const one is ambiguous)
+    for (const CLI::App* sub : const_app.get_subcommands(std::function<bool(const CLI::App*)>{})) {
       known = known || sub->check_name(argv[1]);
       if (!sub->get_group().empty()) names += (names.empty() ? "" : ", ") + sub->get_name();
     }

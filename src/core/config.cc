@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "quadstep/core/paths.h"
 
@@ -60,19 +62,28 @@ Config Config::load_dir(const std::filesystem::path& dir) {
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     if (entry.path().extension() == ".yaml") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
+  // Read whole (the size limit of read_input_file is itself a config value, run.limits.*).
   for (const auto& f : files) {
-    const std::string section = f.stem().string();
-    try {
-      YAML::Node root = YAML::LoadFile(f.string());
-      if (!root.IsMap()) throw_input_error(f.string(), 1, "", "top level must be a mapping");
-      reject_duplicate_keys(root, f.string());
-      cfg.sections_[section] = root;
-      cfg.files_[section] = f.string();
-    } catch (const YAML::Exception& e) {
-      throw_input_error(f.string(), e.mark.line + 1, "", e.msg);
-    }
+    std::ifstream in(f, std::ios::binary);
+    if (!in) throw_input_error(f.string(), 0, "", "cannot be read");
+    std::stringstream text;
+    text << in.rdbuf();
+    cfg.add_section(f.stem().string(), text.str(), f.string());
   }
   return cfg;
+}
+
+void Config::add_section(const std::string& section, const std::string& yaml_text,
+                         const std::string& file) {
+  try {
+    YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsMap()) throw_input_error(file, 1, "", "top level must be a mapping");
+    reject_duplicate_keys(root, file);
+    sections_[section] = root;
+    files_[section] = file;
+  } catch (const YAML::Exception& e) {
+    throw_input_error(file, e.mark.line + 1, "", e.msg);
+  }
 }
 
 Config Config::load_default() { return load_dir(data_path("config")); }

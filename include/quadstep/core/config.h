@@ -25,6 +25,11 @@ class Config {
   // The default config folder (data_path("config")).
   static Config load_default();
 
+  // Adds (or replaces) section `section` from the YAML text of `file` (what load_dir does for
+  // each file; the fuzz target fuzz/fuzz_config.cc feeds it directly).
+  void add_section(const std::string& section, const std::string& yaml_text,
+                   const std::string& file);
+
   // Applies "section.key=value"; the value is parsed as YAML (number, bool, list, string).
   void set(const std::string& assignment);
 

@@ -10,7 +10,13 @@ namespace quadstep {
 
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& msg) : std::runtime_error(msg) {}
+  // The message as one line: control characters (a line break in a value quoted back, in a
+  // library's message such as MuJoCo's two-line XML errors) become visible escapes (one_line).
+  explicit InputError(const std::string& msg) : std::runtime_error(one_line(msg)) {}
+
+  // `s` on one line: trailing line breaks and spaces dropped, "; " between the lines of a multi-line
+  // message, "\t", "\r" and "\xHH" for the other control characters.
+  static std::string one_line(const std::string& s);
 };
 
 // "file:line: field: problem" — the one format every input error uses. line <= 0 omits it.

@@ -8,6 +8,7 @@
 
 #include "quadstep/control/controller.h"
 #include "quadstep/core/types.h"
+#include "quadstep/sim/scene.h"
 #include "quadstep/terrain/terrain_spec.h"
 
 namespace quadstep::sim {
@@ -87,19 +88,5 @@ class World {
   FootArray<FootContact> contacts_;
   void cache_foot_contacts();
 };
-
-// The scene: the robot MJCF text parsed as XML (tinyxml2), the terrain's geoms inserted first
-// into the root's <worldbody> element and its assets into the root's <asset> (one is made before
-// the worldbody if there is none); comments, attributes and anything else of the robot's are kept.
-// Throws InputError naming `origin` (the robot file) if the text is not an MJCF with a
-// <mujoco> root and a <worldbody>. Exposed for tests.
-std::string assemble_scene(const std::string& robot_xml_text, const terrain::TerrainSpec& terrain,
-                           const std::string& origin = "robot MJCF");
-// MuJoCo's warnings (and the simulation's, e.g. an unstable QACC) as one line each on stderr,
-// "quadstep: MuJoCo warning: ...", instead of MuJoCo's default, which also appends them to
-// MUJOCO_LOG.TXT in the working directory. Installed once; World does it on construction.
-void route_mujoco_warnings();
-// Warnings routed so far (tests).
-long mujoco_warnings();
 
 }  // namespace quadstep::sim
