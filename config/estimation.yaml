@@ -1,5 +1,9 @@
-# The state estimator (src/estimation/leg_ekf.cc; paper Sec. VII and its ref [49]; the filter of
-# Bloesch et al., RSS 2012). Not yet in the closed loop: the loop reads the simulator's state.
+# The state estimator (src/estimation/; paper Sec. VII and its ref [49]; the filter of Bloesch et
+# al., RSS 2012) and the simulated proprioceptive sensors it reads (src/sim/proprioception.cc).
+# What the loop reads (--estimator on run, plan, bench): "truth" the simulator's state, "ekf" the
+# estimate from the simulated sensors (docs/estimation.md). truth stays the default until ekf
+# meets issue 25's closed-loop bars.
+estimator: truth
 ekf:
   # IMU white-noise densities: accelerometer m/s²/√Hz, gyroscope rad/s/√Hz. Source: Xsens MTi-1
   # class MEMS (120 µg/√Hz, 0.007 °/s/√Hz) — noisier than a tactical IMU, so a conservative default.
@@ -30,3 +34,50 @@ ekf:
   # IMU samples beyond these are rejected and counted (m/s², rad/s; ours: a ±16 g, ±20 rad/s range).
   max_accel: 157.0
   max_gyro: 20.0
+
+# Contact estimation (src/estimation/contact_estimator.cc): a foot is in contact when the ground
+# force its leg carries, estimated from the measured joint torques through the leg Jacobian and
+# the leg's bias forces (f = J_leg^-T (h_leg - tau_leg)), is above on_force along the vertical, and
+# out of contact when it falls below off_force (hysteresis); each change must hold for
+# debounce_samples samples (1 kHz). Ours: HyQ stands on ~210 N a foot (85 kg), a crawl's stance
+# foot carries 200-400 N, and a swinging leg's own dynamics read as 10-40 N.
+contact:
+  on_force: 90.0
+  off_force: 50.0
+  debounce_samples: 3
+
+# The simulated proprioceptive sensors (src/sim/proprioception.cc), seeded by sensors.seed.
+sensors:
+  seed: 1
+  imu:
+    # White noise: accelerometer m/s²/√Hz, gyroscope rad/s/√Hz. Source: KVH 1775 IMU datasheet (a
+    # tactical fibre-optic IMU; HyQ's, Nobili et al. RSS 2017, the paper's ref [49]): accelerometer
+    # 0.12 mg/√Hz, gyroscope angle random walk 0.012 °/√h (3.5e-6 rad/s/√Hz).
+    accel_noise: 1.2e-3
+    gyro_noise: 3.5e-6
+    # Bias random walks (m/s³/√Hz, rad/s²/√Hz). Source: the same datasheet's bias instability
+    # (accelerometer 0.05 mg, gyroscope 0.1 °/h) as a random walk over ~100 s (ours).
+    accel_bias_walk: 5.0e-5
+    gyro_bias_walk: 5.0e-8
+    # Turn-on biases (base frame): accelerometer m/s², gyroscope rad/s. Ours: larger than the
+    # KVH's (±2 mg, 0.5 °/h) so that the filter has biases to learn and the tests can see it
+    # learn them (issue 25: roll and pitch gyro biases within 20 % after 30 s).
+    accel_bias: [0.02, -0.015, 0.01]
+    gyro_bias: [0.002, -0.0015, 0.001]
+  encoders:
+    # Joint angle noise (rad) and resolution (rad per count). Source: HyQ's relative encoders
+    # (Avago AEDA-3300, 80,000 counts per turn: 7.9e-5 rad; Semini et al. 2011); noise ours.
+    angle_noise: 1.0e-4
+    resolution: 7.85e-5
+    # Joint velocity noise, rad/s (ours: a 1 kHz differentiated and filtered encoder).
+    velocity_noise: 0.01
+  # Joint torque measurement noise, N·m (ours: HyQ's load cells and torque sensors, ~0.5 % of
+  # the 150 N·m range).
+  torque_noise: 0.5
+
+# Bad sensor data (src/estimation/state_estimator.cc): an encoder whose reading stays the same
+# for this many samples in a row is taken as stuck (its leg's kinematics are
+# not used, the last good angle is held) until it changes (ours: 20 ms; with the encoders' noise
+# a live reading repeats 20 times in a row with probability ~1e-13).
+faults:
+  encoder_stuck_samples: 20

@@ -204,6 +204,13 @@
     <motor name="rh_kfe" joint="rh_kfe_joint"/>
   </actuator>
 
+  <!-- The trunk IMU (sim::ProprioceptiveSensors adds its noise and biases, config/estimation.yaml
+       sensors.imu): specific force and angular rate at the imu site, trunk frame. -->
+  <sensor>
+    <accelerometer name="imu_accel" site="imu"/>
+    <gyro name="imu_gyro" site="imu"/>
+  </sensor>
+
   <!-- Default standing posture (fact sheet: ERD SRDF "standing"): HAA -0.2, HFE +0.75 front /
        -0.75 hind, KFE -1.5 front / +1.5 hind; base at 0.5775 m (foot centres) + foot radius. -->
   <keyframe>

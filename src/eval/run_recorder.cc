@@ -77,11 +77,12 @@ nlohmann::json RunMetrics::to_json() const {
                    {"goal_x_m", goal_x},
                    {"com_x_end_m", x_end}};
   if (!map.is_null()) j["map"] = map;
+  if (!estimation.is_null()) j["estimation"] = estimation;
   return j;
 }
 
-RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz)
-    : world_(world), work_(world.model()), detector_(world.terrain()) {
+RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz, bool estimating)
+    : world_(world), work_(world.model()), detector_(world.terrain()), estimating_(estimating) {
   const mjtNum* g = world.model()->opt.gravity;
   gravity_ = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   m_.robot_mass = robot_mass(world.model());
@@ -107,6 +108,11 @@ RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz)
           csv_ += '_';
           csv_ += j;
         }
+    // The estimate beside the truth: base position, attitude, velocity and the contacts.
+    if (estimating_) {
+      csv_ += ",est_x,est_y,est_z,est_roll,est_pitch,est_yaw,est_vx,est_vy,est_vz";
+      for (Foot f : kFeet) csv_ += ",est_contact_" + std::string(foot_name(f));
+    }
     csv_ += "\n";
   }
 }
@@ -123,6 +129,7 @@ void RunRecorder::end_phase(const Vec3& com, const Vec3& com_vel) {
 
 void RunRecorder::observe(const sim::StepSample& s) {
   const control::RobotState& st = s.state;
+  if (s.estimate && s.estimator) estimation_.observe(st, *s.estimate, *s.estimator, world_);
   const double ground = world_.terrain().height(st.q[0], st.q[1]);
   const double base_h = st.q[2] - (std::isfinite(ground) ? ground : 0.0);
   if (first_) {
@@ -245,6 +252,18 @@ void RunRecorder::observe(const sim::StepSample& s) {
     }
     for (int j = 0; j < kNumJoints; ++j) add(st.q[7 + j]);
     for (int j = 0; j < kNumJoints; ++j) add(st.v[6 + j]);
+    if (estimating_) {
+      if (s.estimate && s.estimator) {
+        const RobotState& e = *s.estimate;
+        const Vec3 erpy = matrix_to_rpy(Quat(e.q[3], e.q[4], e.q[5], e.q[6]).toRotationMatrix());
+        for (int i = 0; i < 3; ++i) add(e.q[i]);
+        for (int i = 0; i < 3; ++i) add(erpy[i]);
+        for (int i = 0; i < 3; ++i) add(e.v[i]);
+        for (Foot f : kFeet) add(s.estimator->contact()[idx(f)] ? 1 : 0);
+      } else {
+        for (int i = 0; i < 13; ++i) add(NAN);
+      }
+    }
     csv_ += "\n";
   }
 }
@@ -258,6 +277,7 @@ RunMetrics RunRecorder::finish(const sim::RunSummary& summary,
   m_.diverged = summary.diverged;
   m_.stop_reason = summary.stop_reason;
   m_.controller_failures = stats.failures;
+  if (estimating_) m_.estimation = estimation_.to_json();
   if (com_samples_ > 0) {
     m_.com_error_mean = com_err_sum_ / com_samples_;
     m_.com_error_rms = std::sqrt(com_err_sq_sum_ / com_samples_);

@@ -23,7 +23,7 @@ class HoldReference final : public sim::ReferenceSource {
 };
 
 // The sensed map in the loop: scans on the pipeline's schedule (every scan_period of simulated
-// time, from the true base pose: the state estimate is ground truth) before it asks the wrapped
+// time; the rays from the true base pose, the points registered with the loop's) before it asks the wrapped
 // source for the reference, so a replan in that call sees the latest map; after a scan it tells
 // the planner (if any) that its map changed.
 class ScanningSource final : public sim::ReferenceSource {
@@ -32,8 +32,11 @@ class ScanningSource final : public sim::ReferenceSource {
                  const sim::World& world, plan::PlannerSource* planner)
       : inner_(inner), pipeline_(pipeline), world_(world), planner_(planner) {}
   void reference(const control::RobotState& s, plan::Reference& ref) override {
-    const mapping::Pose pose = mapping::base_pose_from_q(s.q);
-    if (pipeline_.maybe_scan(world_.model(), world_.data(), pose, pose, s.t) && planner_)
+    // The rays leave from the true pose; the points are registered with the pose the loop reads
+    // (the estimate, or the truth again).
+    const mapping::Pose truth = mapping::base_pose_from_q(world_.state().q);
+    const mapping::Pose seen = mapping::base_pose_from_q(s.q);
+    if (pipeline_.maybe_scan(world_.model(), world_.data(), truth, seen, s.t) && planner_)
       planner_->map_changed();
     inner_.reference(s, ref);
   }
@@ -107,6 +110,20 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
     throw_input_error("--planner", 0, "", "the " + opt.planner + " planner needs --controller wbc");
   if (opt.map != "exact" && opt.map != "sensed")
     throw_input_error("--map", 0, "", "unknown map '" + opt.map + "' (choose: exact, sensed)");
+  // The state the loop reads: the truth, or the estimator on the simulated sensors.
+  estimator_name_ = opt.estimator.value_or(cfg.get<std::string>("estimation.estimator"));
+  if (estimator_name_ != "truth" && estimator_name_ != "ekf") {
+    const std::string problem = "unknown estimator '" + estimator_name_ + "' (choose: truth, ekf)";
+    if (opt.estimator) throw_input_error("--estimator", 0, "", problem);
+    cfg.fail("estimation.estimator", problem);
+  }
+  if (estimator_name_ == "ekf") {
+    estimator_model_ = std::make_unique<robot::RobotModel>(robot_xml);
+    sensors_ = std::make_unique<sim::ProprioceptiveSensors>(
+        *world_, sim::ProprioceptiveParams::from_config(cfg));
+    estimator_ = std::make_unique<estimation::StateEstimator>(
+        estimation::StateEstimatorParams::from_config(cfg), *estimator_model_);
+  }
 
   // The sensed map: the floor under the feet and a scan from the standing start before anything
   // plans. The robot is at rest in its start pose, so standing there for start_scan_time while
@@ -223,14 +240,20 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   run.pushes = opt_.pushes;
   run.stop_when_finished = opt_.planner != "none";
 
-  RunRecorder recorder(*world_, opt_.log ? log_rate_hz_ : 0.0);
+  RunRecorder recorder(*world_, opt_.log ? log_rate_hz_ : 0.0, estimator_ != nullptr);
   sim::Runner runner(*world_, *controller_, source);
+  runner.set_estimator(sensors_.get(), estimator_.get());
   const sim::RunSummary summary = runner.run(run, [&](const sim::StepSample& s) {
     recorder.observe(s);
     if (observer) observer(s);
   });
   ScenarioResult out;
   out.metrics = recorder.finish(summary, controller_->stats());
+  if (sensors_) {
+    const auto v3 = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    out.metrics.estimation["gyro_bias"]["true"] = v3(sensors_->gyro_bias());
+    out.metrics.estimation["accel_bias"]["true"] = v3(sensors_->accel_bias());
+  }
   out.metrics.terrain = terrain_.name();
   out.metrics.controller = controller_->name();
   out.metrics.planner = opt_.planner;

@@ -206,6 +206,7 @@ void RobotModel::update(const VecQ& q, const VecV& v) {
   for (int l = 0; l < kNumLegs; ++l) {
     const int site = foot_site_[l];
     foot_pos_[l] = Vec3(d_->site_xpos + 3 * site);
+    foot_rot_[l] = Eigen::Map<const RowMat3>(d_->xmat + 9 * foot_body_[l]);
     mj_jacSite(m_, d_, jac_rm_.data(), nullptr, site);
     foot_jac_[l] = jac_rm_;
     foot_vel_[l].noalias() = foot_jac_[l] * v;

@@ -26,11 +26,19 @@ RunSummary Runner::run(const RunOptions& opt,
   double finished_at = -1.0;
   const auto wall0 = std::chrono::steady_clock::now();
   control::RobotState state = world_.state();
+  const bool estimating = estimator_ && sensors_;
+  if (estimating) {
+    FootArray<bool> contact;
+    for (Foot f : kFeet) contact[idx(f)] = world_.foot_contacts()[idx(f)].active;
+    estimator_->reset(state, contact);
+  }
   std::mt19937_64 noise_rng(opt.torque_noise_seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   VecJ applied = VecJ::Zero();
   for (long k = 0; k < steps; ++k) {
     state = world_.state();
+    // What the controller and the reference source read.
+    const control::RobotState& seen = estimating ? estimator_->state() : state;
     // Pushes are applied in world frame on the trunk while active.
     Vec3 push = Vec3::Zero();
     for (const Push& p : opt.pushes)
@@ -39,20 +47,27 @@ RunSummary Runner::run(const RunOptions& opt,
 
     const bool tick = (k % divider) == 0;
     if (tick) {
-      source_.reference(state, ref);
+      source_.reference(seen, ref);
       const auto t0 = std::chrono::steady_clock::now();
-      controller_.update(state, ref);
+      controller_.update(seen, ref);
       const auto t1 = std::chrono::steady_clock::now();
       out.tick_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
-    controller_.torques(state, tau);
-    if (observer) observer(StepSample{state, ref, tau, world_, tick});
+    controller_.torques(seen, tau);
+    if (observer)
+      observer(StepSample{state, ref, tau, world_, tick, estimating ? &seen : nullptr,
+                          estimating ? estimator_ : nullptr});
     // The actuators' torque error, unknown to the controller (issue 26 item 5).
     if (opt.torque_noise > 0.0) {
       for (int j = 0; j < kNumJoints; ++j) applied[j] = tau[j] + opt.torque_noise * noise(noise_rng);
-      world_.step(applied);
     } else {
-      world_.step(tau);
+      applied = tau;
+    }
+    world_.step(applied);
+    // The sensors' sample of this step, and the estimate at the state it reached.
+    if (estimating) {
+      sensors_->sample(world_, applied, dt, sample_);
+      estimator_->step(sample_, dt);
     }
 
     if (world_.diverged()) {

@@ -43,5 +43,7 @@ inline Vec3 matrix_to_rpy(const Mat3& R) {
   const double yaw = std::atan2(R(1, 0), R(0, 0));
   return {roll, pitch, yaw};
 }
+// An angle in (-π, π].
+inline double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 }  // namespace quadstep

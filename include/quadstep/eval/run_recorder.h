@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "quadstep/eval/estimation_errors.h"
 #include "quadstep/eval/joint_work.h"
 #include "quadstep/eval/touchdowns.h"
 #include "quadstep/sim/runner.h"
@@ -76,6 +77,9 @@ struct RunMetrics {
   std::string course_result;
   // The sensed map's figures (eval::MapStats::to_json) on map = "sensed"; null (left out) else.
   nlohmann::json map;
+  // The state estimator's errors (eval::EstimationErrors::to_json) with --estimator ekf; null
+  // (left out) with the truth.
+  nlohmann::json estimation;
 
   nlohmann::json to_json() const;
   // Only the Table II keys of to_json() (mcot, walking_speed, footholds_per_metre, ...; the
@@ -85,8 +89,10 @@ struct RunMetrics {
 
 class RunRecorder {
  public:
-  // `log_rate_hz` rows per simulated second in log.csv (0 = no log).
-  RunRecorder(const sim::World& world, double log_rate_hz);
+  // `log_rate_hz` rows per simulated second in log.csv (0 = no log). `estimating`: the loop runs
+  // on a state estimate; log.csv then has the estimate beside the truth (est_* columns) and the
+  // metrics its errors.
+  RunRecorder(const sim::World& world, double log_rate_hz, bool estimating = false);
   void observe(const sim::StepSample& s);
   // Fills the metrics that need the run summary (times, fall, tick stats).
   RunMetrics finish(const sim::RunSummary& summary, const control::ControllerStats& stats);
@@ -120,6 +126,8 @@ class RunRecorder {
   FootArray<Vec3> anchor_{};
   FootArray<double> slid_{};
   VecJ last_tau_ = VecJ::Zero();
+  bool estimating_ = false;
+  EstimationErrors estimation_;
 };
 
 // Writes metrics.json and log.csv into `dir` (created), each through a temporary name.

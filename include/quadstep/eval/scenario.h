@@ -46,6 +46,9 @@ struct ScenarioOptions {
   std::vector<sim::Push> pushes;
   bool log = true;
   std::string map = "exact";  // terrain of the coupled planner: exact (TerrainSpec) | sensed
+  // What the controller and the planners read (issue 25): truth (the simulator's state) | ekf
+  // (the state estimator on the simulated sensors). Default: estimation.estimator.
+  std::optional<std::string> estimator;
 };
 
 // The sensed map's figures of a run (map = "sensed"; all zero otherwise).
@@ -114,6 +117,11 @@ class Scenario {
   double log_rate_hz_ = 100.0;
   std::unique_ptr<mapping::TerrainPipeline> pipeline_;
   int start_scans_ = 0;
+  // The state estimator (estimator "ekf"): the simulated sensors, the estimator and its own model.
+  std::string estimator_name_ = "truth";
+  std::unique_ptr<robot::RobotModel> estimator_model_;
+  std::unique_ptr<sim::ProprioceptiveSensors> sensors_;
+  std::unique_ptr<estimation::StateEstimator> estimator_;
 };
 
 // Scenario(options, config).run().

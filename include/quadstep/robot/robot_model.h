@@ -29,6 +29,9 @@ class RobotModel {
   // ---- kinematics (world frame), valid after update() ----
   const Vec3& foot_position(Foot f) const { return foot_pos_[idx(f)]; }
   const Vec3& foot_velocity(Foot f) const { return foot_vel_[idx(f)]; }
+  // Orientation (world ← body) of the body that carries the foot (the lower leg): how the round
+  // foot has turned, for its rolling (estimation::StateEstimator).
+  const Mat3& foot_body_rotation(Foot f) const { return foot_rot_[idx(f)]; }
   // d(foot_position)/dt = J v, with v in MuJoCo's coordinates above.
   const Mat3V& foot_jacobian(Foot f) const { return foot_jac_[idx(f)]; }
   // J̇ v: the foot acceleration when v̇ = 0.
@@ -88,6 +91,7 @@ class RobotModel {
   FootArray<Vec3> default_foot_base_;
   // state-dependent quantities
   FootArray<Vec3> foot_pos_, foot_vel_, foot_dJdq_;
+  FootArray<Mat3> foot_rot_;
   FootArray<Mat3V> foot_jac_;
   Vec3 com_pos_, com_vel_, base_pos_;
   Mat3 base_rot_, centroidal_inertia_;

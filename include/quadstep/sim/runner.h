@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "quadstep/control/controller.h"
+#include "quadstep/estimation/state_estimator.h"
 #include "quadstep/plan/reference_source.h"
+#include "quadstep/sim/proprioception.h"
 #include "quadstep/sim/world.h"
 
 namespace quadstep::sim {
@@ -40,11 +42,14 @@ struct RunOptions {
 
 // What the loop hands to observers every physics step.
 struct StepSample {
-  const control::RobotState& state;
+  const control::RobotState& state;  // the truth (metrics, falls, exact-terrain costs)
   const plan::Reference& ref;
   const VecJ& tau;
   const World& world;
   bool control_tick;  // the controller ran update() this step
+  // What the controller and the planners read: the estimate (nullptr: they read the truth).
+  const control::RobotState* estimate = nullptr;
+  const estimation::StateEstimator* estimator = nullptr;
 };
 
 struct RunSummary {
@@ -62,11 +67,22 @@ class Runner {
   // Runs from the world's current state. `observer` (optional) sees every step.
   RunSummary run(const RunOptions& options,
                  const std::function<void(const StepSample&)>& observer = {});
+  // The state estimator in the loop (issue 25): every physics step the sensors sample the step
+  // and the estimator takes the sample; the controller and the reference source then read its
+  // estimate instead of the truth. Reset at the start of run() from the true state (the start
+  // pose is known). Both must outlive the runner; nullptr: the truth.
+  void set_estimator(ProprioceptiveSensors* sensors, estimation::StateEstimator* estimator) {
+    sensors_ = sensors;
+    estimator_ = estimator;
+  }
 
  private:
   World& world_;
   control::Controller& controller_;
   ReferenceSource& source_;
+  ProprioceptiveSensors* sensors_ = nullptr;
+  estimation::StateEstimator* estimator_ = nullptr;
+  ProprioceptiveSample sample_;
 };
 
 }  // namespace quadstep::sim

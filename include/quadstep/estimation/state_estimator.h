@@ -1,0 +1,95 @@
+#pragma once
+// The state estimator in the loop (issue 25): the proprioceptive samples in (IMU, encoders, joint
+// velocities, measured torques), the RobotState every stage reads out. Three parts:
+//  - contact estimation without the simulator's contact flags: the ground force each leg carries,
+//    estimated from its measured torques (f = J_leg^-T (h_leg - tau_leg), the leg's bias forces
+//    from the estimator's own RobotModel at the estimate), with hysteresis and a debounce;
+//  - bad sensor data rejected and counted (an IMU NaN or spike: LegEkf holds the last good sample;
+//    an encoder NaN, off its joint's range, or stuck: the last good angle held, its leg's
+//    kinematics not used while it lasts);
+//  - the LegEkf (Bloesch et al. 2012): IMU prediction, leg-kinematics update of the stance feet,
+//    each foot's measurement corrected for the rolling of its round foot: a sphere of radius ρ
+//    that rolls without slipping moves its centre by Δφ × (ρ ẑ), Δφ the rotation of the lower
+//    leg since touch-down (world), so the point the filter holds still is the centre at
+//    touch-down (on HyQ's 2 cm feet, ~6 mm a stance: without it the odometry came up ~4 % short).
+// Constant model, preallocated workspace: step() allocates nothing.
+#include "quadstep/core/config.h"
+#include "quadstep/core/robot_state.h"
+#include "quadstep/core/types.h"
+#include "quadstep/estimation/leg_ekf.h"
+#include "quadstep/robot/robot_model.h"
+
+namespace quadstep::estimation {
+
+struct ContactEstimatorParams {
+  double on_force = 90.0, off_force = 50.0;  // N, vertical (world)
+  int debounce_samples = 3;
+  static ContactEstimatorParams from_config(const Config& cfg);
+};
+
+struct StateEstimatorParams {
+  LegEkfParams ekf;
+  ContactEstimatorParams contact;
+  int encoder_stuck_samples = 20;
+  double encoder_noise = 1e-4;  // rad: the foot position's covariance through the leg Jacobian
+  static StateEstimatorParams from_config(const Config& cfg);
+};
+
+// One sample of the proprioceptive sensors (sim::ProprioceptiveSensors simulates them; on a
+// robot, its drivers), at the state the robot reached at time t.
+struct SensorSample {
+  double t = 0.0;
+  Vec3 accel = Vec3::Zero(), gyro = Vec3::Zero();  // trunk frame
+  VecJ q = VecJ::Zero(), qd = VecJ::Zero(), tau = VecJ::Zero();
+};
+
+// What the estimator counted.
+struct EstimatorCounters {
+  long imu_rejected = 0;             // IMU samples rejected (not finite, beyond range)
+  long encoder_rejected = 0;         // joint samples rejected (not finite, off range, stuck)
+  long kinematics_rejected = 0;      // stance-foot measurements the χ² gate rejected (slip)
+  long contact_changes = 0;
+};
+
+class StateEstimator {
+ public:
+  // `model`: the estimator's own (it calls update() on it every sample).
+  StateEstimator(const StateEstimatorParams& params, robot::RobotModel& model);
+
+  // Starts from a known state (the robot's start pose: the map is built in that frame), the feet
+  // in contact as `contact` says.
+  void reset(const RobotState& state, const FootArray<bool>& contact);
+  // One sample over dt: the prediction by its IMU data, then the contact estimate and the stance
+  // feet's kinematic update at its encoders. Returns the estimate (valid until the next call).
+  const RobotState& step(const SensorSample& sample, double dt);
+
+  const RobotState& state() const { return state_; }
+  const FootArray<bool>& contact() const { return contact_; }
+  // The vertical ground force each leg is estimated to carry, N (world).
+  const FootArray<double>& leg_force() const { return leg_force_z_; }
+  const LegEkf& ekf() const { return ekf_; }
+  const EstimatorCounters& counters() const { return counters_; }
+  const StateEstimatorParams& params() const { return p_; }
+
+ private:
+  StateEstimatorParams p_;
+  robot::RobotModel& model_;
+  LegEkf ekf_;
+  RobotState state_;
+  FootArray<bool> contact_{true, true, true, true};
+  FootArray<int> contact_run_{0, 0, 0, 0};  // samples the other contact state has held
+  FootArray<double> leg_force_z_{0, 0, 0, 0};
+  VecJ q_good_ = VecJ::Zero(), qd_good_ = VecJ::Zero();
+  VecJ q_last_raw_ = VecJ::Zero();
+  Eigen::Matrix<int, kNumJoints, 1> same_count_ = Eigen::Matrix<int, kNumJoints, 1>::Zero();
+  FootArray<bool> leg_bad_{false, false, false, false};
+  FootArray<Mat3> shin_at_touchdown_;  // the lower leg's orientation at the stance's start
+  EstimatorCounters counters_;
+  // Workspace.
+  FootArray<Vec3> foot_in_base_;
+  FootArray<Mat3> foot_cov_;
+  VecQ q_model_ = VecQ::Zero();
+  VecV v_model_ = VecV::Zero();
+};
+
+}  // namespace quadstep::estimation
