@@ -52,12 +52,19 @@ struct CommonOptions {
 // --payload KG[,X,Y,Z] → sim.model_error.payload_kg / payload_offset, --mass-error S →
 // sim.model_error.mass_scale, and with `bench` --pushes N --push-force F → bench.pushes.count /
 // force. Ranges are checked where the parameters are read.
+//
+// Also the state the loop reads (issue 25): --estimator truth|ekf → estimation.estimator.
 struct DisturbanceOptions {
+  std::string estimator;
   std::string payload;
   std::string mass_error;
   std::string pushes;
   std::string push_force;
   void add_to(CLI::App* cmd, bool with_pushes) {
+    cmd->add_option("--estimator", estimator,
+                    "The state the controller and the planners read: truth (the simulator's) or "
+                    "ekf (the state estimator on the simulated IMU, encoders and torques; default: "
+                    "estimation.estimator)");
     cmd->add_option("--payload", payload,
                     "A payload the controller does not know: KG[,X,Y,Z] (kg; m from the trunk's "
                     "CoM, trunk frame), on the simulated robot only");
@@ -81,6 +88,12 @@ struct DisturbanceOptions {
   }
   // The --set entries, after the user's own (so an option wins over a --set of the same key).
   void append_sets(std::vector<std::string>& sets) const {
+    if (!estimator.empty()) {
+      if (estimator != "truth" && estimator != "ekf")
+        throw_input_error("--estimator", 0, "",
+                          "'" + estimator + "' is not truth or ekf (the state the loop reads)");
+      sets.push_back("estimation.estimator=" + estimator);
+    }
     if (!payload.empty()) {
       std::vector<std::string> parts;
       std::stringstream ss(payload);
