@@ -10,8 +10,8 @@ void EstimationErrors::observe(const RobotState& truth, const RobotState& est,
                                const estimation::StateEstimator& estimator,
                                const sim::World& world) {
   const Vec3 p = truth.q.head<3>();
-  if (samples > 0) travelled += (p - last_true_position).head<2>().norm();
-  last_true_position = p;
+  if (samples == 0) first_true_position = p;
+  distance = (p - first_true_position).head<2>().norm();
   ++samples;
   const Vec3 dp = est.q.head<3>() - p;
   const Mat3 Rt = Quat(truth.q[3], truth.q[4], truth.q[5], truth.q[6]).toRotationMatrix();
@@ -47,9 +47,9 @@ nlohmann::json EstimationErrors::to_json() const {
   auto v3 = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
   return {{"estimator", "ekf"},
           {"samples", samples},
-          {"travelled_m", travelled},
+          {"distance_m", distance},
           {"horizontal_m", {{"end", horizontal_end}, {"rms", rms(horizontal_sq)}, {"max", horizontal_max}}},
-          {"horizontal_drift_share", travelled > 0 ? horizontal_end / travelled : 0.0},
+          {"horizontal_drift_share", distance > 0 ? horizontal_end / distance : 0.0},
           {"height_m", {{"end", height_end}, {"rms", rms(height_sq)}, {"max", height_max}}},
           {"roll_pitch_deg", {{"end", tilt_end * kDeg}, {"rms", rms(tilt_sq) * kDeg}, {"max", tilt_max * kDeg}}},
           {"yaw_deg", {{"end", yaw_end * kDeg}, {"rms", rms(yaw_sq) * kDeg}}},

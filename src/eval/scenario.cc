@@ -242,7 +242,7 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
 
   RunRecorder recorder(*world_, opt_.log ? log_rate_hz_ : 0.0, estimator_ != nullptr);
   sim::Runner runner(*world_, *controller_, source);
-  runner.set_estimator(sensors_.get(), estimator_.get());
+  runner.set_estimator(sensors_.get(), estimator_.get(), opt_.estimator_drives);
   const sim::RunSummary summary = runner.run(run, [&](const sim::StepSample& s) {
     recorder.observe(s);
     if (observer) observer(s);

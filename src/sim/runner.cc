@@ -38,7 +38,8 @@ RunSummary Runner::run(const RunOptions& opt,
   for (long k = 0; k < steps; ++k) {
     state = world_.state();
     // What the controller and the reference source read.
-    const control::RobotState& seen = estimating ? estimator_->state() : state;
+    const control::RobotState& seen =
+        estimating && estimator_drives_ ? estimator_->state() : state;
     // Pushes are applied in world frame on the trunk while active.
     Vec3 push = Vec3::Zero();
     for (const Push& p : opt.pushes)
@@ -55,7 +56,8 @@ RunSummary Runner::run(const RunOptions& opt,
     }
     controller_.torques(seen, tau);
     if (observer)
-      observer(StepSample{state, ref, tau, world_, tick, estimating ? &seen : nullptr,
+      observer(StepSample{state, ref, tau, world_, tick,
+                          estimating ? &estimator_->state() : nullptr,
                           estimating ? estimator_ : nullptr});
     // The actuators' torque error, unknown to the controller (issue 26 item 5).
     if (opt.torque_noise > 0.0) {

@@ -17,9 +17,9 @@ struct EstimationErrors {
   double horizontal_end = 0, height_end = 0, tilt_end = 0, yaw_end = 0, velocity_end = 0;
   double horizontal_sq = 0, height_sq = 0, tilt_sq = 0, yaw_sq = 0, velocity_sq = 0;
   double horizontal_max = 0, height_max = 0, tilt_max = 0;
-  // The distance the truth travelled (horizontal), for the drift as a share of it.
-  double travelled = 0;
-  Vec3 last_true_position = Vec3::Zero();
+  // The base's horizontal distance from its start (the truth), for the drift as a share of it.
+  double distance = 0;
+  Vec3 first_true_position = Vec3::Zero();
   // Steps where the estimated contact of a foot differs from MuJoCo's (4 per step at most).
   long contact_disagreements = 0, contact_samples = 0;
   estimation::EstimatorCounters counters;

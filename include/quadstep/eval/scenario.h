@@ -49,6 +49,9 @@ struct ScenarioOptions {
   // What the controller and the planners read (issue 25): truth (the simulator's state) | ekf
   // (the state estimator on the simulated sensors). Default: estimation.estimator.
   std::optional<std::string> estimator;
+  // With estimator "ekf": false runs the estimator beside a loop that reads the truth (its errors
+  // still measured): the open-loop check.
+  bool estimator_drives = true;
 };
 
 // The sensed map's figures of a run (map = "sensed"; all zero otherwise).

@@ -70,10 +70,14 @@ class Runner {
   // The state estimator in the loop (issue 25): every physics step the sensors sample the step
   // and the estimator takes the sample; the controller and the reference source then read its
   // estimate instead of the truth. Reset at the start of run() from the true state (the start
-  // pose is known). Both must outlive the runner; nullptr: the truth.
-  void set_estimator(ProprioceptiveSensors* sensors, estimation::StateEstimator* estimator) {
+  // pose is known). Both must outlive the runner; nullptr: the truth. `drives` false: the
+  // estimator only listens (the loop reads the truth; the estimate is still computed and handed
+  // to the observers): the open-loop check of the estimator against the truth.
+  void set_estimator(ProprioceptiveSensors* sensors, estimation::StateEstimator* estimator,
+                     bool drives = true) {
     sensors_ = sensors;
     estimator_ = estimator;
+    estimator_drives_ = drives;
   }
 
  private:
@@ -82,6 +86,7 @@ class Runner {
   ReferenceSource& source_;
   ProprioceptiveSensors* sensors_ = nullptr;
   estimation::StateEstimator* estimator_ = nullptr;
+  bool estimator_drives_ = true;
   ProprioceptiveSample sample_;
 };
 
