@@ -45,6 +45,13 @@ contact:
   on_force: 90.0
   off_force: 50.0
   debounce_samples: 3
+  # Slip (Camurri et al. 2017's foot-velocity test, as in Pronto): a stance foot whose velocity from
+  # the estimate and its leg's joint rates is above slip_speed for slip_samples samples slips, and
+  # its kinematics are left out until it holds again. Ours: a holding foot's reads ~1 cm/s (the
+  # round foot rolling, the joint-rate noise through the leg: 0.01 rad/s x 0.7 m); a foot on ice
+  # slides at tenths of m/s.
+  slip_speed: 0.15
+  slip_samples: 5
 
 # The simulated proprioceptive sensors (src/sim/proprioception.cc), seeded by sensors.seed.
 sensors:

@@ -9,6 +9,8 @@ ContactEstimatorParams ContactEstimatorParams::from_config(const Config& cfg) {
   p.on_force = cfg.get_in("estimation.contact.on_force", 0.0, 1e5);
   p.off_force = cfg.get_in("estimation.contact.off_force", 0.0, p.on_force);
   p.debounce_samples = static_cast<int>(cfg.get_int_in("estimation.contact.debounce_samples", 1, 1000));
+  p.slip_speed = cfg.get_in("estimation.contact.slip_speed", 0.001, 100.0);
+  p.slip_samples = static_cast<int>(cfg.get_int_in("estimation.contact.slip_samples", 1, 1000));
   return p;
 }
 
@@ -29,6 +31,8 @@ void StateEstimator::reset(const RobotState& s, const FootArray<bool>& contact) 
   state_ = s;
   contact_ = contact;
   contact_run_ = {0, 0, 0, 0};
+  slipping_ = {false, false, false, false};
+  slip_run_ = {0, 0, 0, 0};
   q_good_ = s.q.tail<kNumJoints>();
   qd_good_ = s.v.tail<kNumJoints>();
   q_last_raw_ = q_good_;
@@ -120,14 +124,32 @@ const RobotState& StateEstimator::step(const SensorSample& in, double dt) {
     }
     const double s2 = p_.encoder_noise * p_.encoder_noise;
     foot_cov_[i] = s2 * J * J.transpose();
+
+    // Slip: the stance foot's velocity, v + R (ω × s + J q̇), against what a holding foot does.
+    const Vec3 v_foot = ekf_.velocity() + R * (ekf_.angular_rate().cross(foot_in_base_[i]) +
+                                               J * qd_good_.segment<3>(3 * i));
+    const bool fast = contact_[i] && v_foot.norm() > p_.contact.slip_speed;
+    if (!contact_[i]) {
+      slipping_[i] = false;
+      slip_run_[i] = 0;
+    } else if (fast != slipping_[i]) {
+      if (++slip_run_[i] >= p_.contact.slip_samples) {
+        slipping_[i] = fast;
+        slip_run_[i] = 0;
+        if (fast) ++counters_.slips;
+      }
+    } else {
+      slip_run_[i] = 0;
+    }
   }
 
   // The kinematic update of the stance feet whose encoders are good.
   FootArray<bool> use = contact_;
-  for (int i = 0; i < kNumLegs; ++i) use[i] = use[i] && !leg_bad_[i];
-  const LegEkfUpdate& u = ekf_.update(foot_in_base_, foot_cov_, use);
+  // (A foot left out and used again is placed anew by the filter: after a slip, where it stopped.)
+  for (int i = 0; i < kNumLegs; ++i) use[i] = use[i] && !leg_bad_[i] && !slipping_[i];
+  last_update_ = ekf_.update(foot_in_base_, foot_cov_, use);
   for (int i = 0; i < kNumLegs; ++i)
-    if (u.rejected[i]) ++counters_.kinematics_rejected;
+    if (last_update_.rejected[i]) ++counters_.kinematics_rejected;
 
   // The estimate every stage reads.
   state_.t = in.t;

@@ -4,6 +4,8 @@
 //  - contact estimation without the simulator's contact flags: the ground force each leg carries,
 //    estimated from its measured torques (f = J_leg^-T (h_leg - tau_leg), the leg's bias forces
 //    from the estimator's own RobotModel at the estimate), with hysteresis and a debounce;
+//  - slip detection: a stance foot moving faster than a foot that holds can (its velocity from the
+//    estimate and its leg's joint rates) is left out of the update until it holds again;
 //  - bad sensor data rejected and counted (an IMU NaN or spike: LegEkf holds the last good sample;
 //    an encoder NaN, off its joint's range, or stuck: the last good angle held, its leg's
 //    kinematics not used while it lasts);
@@ -24,6 +26,11 @@ namespace quadstep::estimation {
 struct ContactEstimatorParams {
   double on_force = 90.0, off_force = 50.0;  // N, vertical (world)
   int debounce_samples = 3;
+  // A stance foot whose velocity (world, from the estimate and its leg's kinematics) is above
+  // slip_speed for slip_samples samples in a row slips: its kinematics are left out until it
+  // has held still again for slip_samples, then it is placed anew (a new contact point).
+  double slip_speed = 0.15;  // m/s
+  int slip_samples = 5;
   static ContactEstimatorParams from_config(const Config& cfg);
 };
 
@@ -49,6 +56,7 @@ struct EstimatorCounters {
   long encoder_rejected = 0;         // joint samples rejected (not finite, off range, stuck)
   long kinematics_rejected = 0;      // stance-foot measurements the χ² gate rejected (slip)
   long contact_changes = 0;
+  long slips = 0;                    // stance feet found slipping (each slip once)
 };
 
 class StateEstimator {
@@ -65,9 +73,14 @@ class StateEstimator {
 
   const RobotState& state() const { return state_; }
   const FootArray<bool>& contact() const { return contact_; }
+  // Stance feet found slipping (their kinematics left out): in contact by force, not holding.
+  const FootArray<bool>& slipping() const { return slipping_; }
   // The vertical ground force each leg is estimated to carry, N (world).
   const FootArray<double>& leg_force() const { return leg_force_z_; }
   const LegEkf& ekf() const { return ekf_; }
+  // The last kinematic update: per foot, used, rejected by the χ² gate (a slipping foot: its
+  // measurement is left out while it slips), its Mahalanobis distance².
+  const LegEkfUpdate& last_update() const { return last_update_; }
   const EstimatorCounters& counters() const { return counters_; }
   const StateEstimatorParams& params() const { return p_; }
 
@@ -78,6 +91,8 @@ class StateEstimator {
   RobotState state_;
   FootArray<bool> contact_{true, true, true, true};
   FootArray<int> contact_run_{0, 0, 0, 0};  // samples the other contact state has held
+  FootArray<bool> slipping_{false, false, false, false};
+  FootArray<int> slip_run_{0, 0, 0, 0};  // samples the other slip state has held
   FootArray<double> leg_force_z_{0, 0, 0, 0};
   VecJ q_good_ = VecJ::Zero(), qd_good_ = VecJ::Zero();
   VecJ q_last_raw_ = VecJ::Zero();
@@ -85,6 +100,7 @@ class StateEstimator {
   FootArray<bool> leg_bad_{false, false, false, false};
   FootArray<Mat3> shin_at_touchdown_;  // the lower leg's orientation at the stance's start
   EstimatorCounters counters_;
+  LegEkfUpdate last_update_;
   // Workspace.
   FootArray<Vec3> foot_in_base_;
   FootArray<Mat3> foot_cov_;
