@@ -122,7 +122,7 @@ quadstep_module(plan     DEPS quadstep_core)
 quadstep_module(mapping  DEPS quadstep_terrain quadstep_viz mujoco::mujoco quadstep::octomap)
 quadstep_module(planners DEPS quadstep_optim quadstep_plan quadstep_terrain quadstep_robot)
 quadstep_module(control  DEPS quadstep_optim quadstep_robot quadstep_plan quadstep_terrain)
-quadstep_module(estimation DEPS quadstep_core quadstep_robot)  # the state estimator (paper Sec. VII)
+quadstep_module(estimation DEPS quadstep_core quadstep_robot quadstep_terrain)  # the state estimator (paper Sec. VII)
 quadstep_module(sim      DEPS quadstep_control quadstep_planners quadstep_mapping quadstep_estimation quadstep_viz mujoco::mujoco
                                 glfw OpenGL::GL tinyxml2::tinyxml2)
 quadstep_module(eval     DEPS quadstep_sim nlohmann_json::nlohmann_json PkgConfig::STB)

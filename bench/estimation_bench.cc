@@ -1,11 +1,15 @@
 // The state estimator's hot path (paper Sec. VII; issue bar: one EKF update <= 10 us median): one
 // 1 kHz sample of the legged EKF, the IMU prediction and the kinematic update of four stance feet,
-// and the prediction alone.
+// the prediction alone, and the whole estimator's sample in the loop (StateEstimator::step: the
+// encoder checks, the model update at the estimate, the contact and slip estimates, the EKF).
 #include <benchmark/benchmark.h>
 
 #include <random>
 
+#include "quadstep/core/config.h"
+#include "quadstep/core/paths.h"
 #include "quadstep/estimation/leg_ekf.h"
+#include "quadstep/estimation/state_estimator.h"
 
 namespace {
 
@@ -46,6 +50,42 @@ void BM_EkfPredict(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EkfPredict);
+
+// HyQ standing (default posture, a quarter of the weight on each foot) as its sensors read it.
+void BM_StateEstimatorStep(benchmark::State& state) {
+  robot::RobotModel model(data_path("models/hyq/hyq.xml").string());
+  robot::RobotModel truth_model(data_path("models/hyq/hyq.xml").string());
+  RobotState truth;
+  truth.q[2] = model.default_base_height();
+  truth.q[3] = 1.0;
+  truth.q.tail<kNumJoints>() = model.default_posture();
+  truth_model.update(truth.q, truth.v);
+  VecV gen = truth_model.bias_forces();
+  for (Foot f : kFeet)
+    gen -= truth_model.foot_jacobian(f).transpose() *
+           Vec3(0.0, 0.0, truth_model.total_mass() * 9.81 / 4.0);
+  estimation::StateEstimator est(
+      estimation::StateEstimatorParams::from_config(Config::load_default()), model);
+  est.reset(truth, {true, true, true, true});
+  std::mt19937 rng{5};
+  std::normal_distribution<double> n01;
+  std::vector<estimation::SensorSample> samples(1000);
+  for (auto& s : samples) {
+    s.accel = Vec3(0, 0, 9.81) + 0.04 * Vec3(n01(rng), n01(rng), n01(rng));
+    s.gyro = 1e-4 * Vec3(n01(rng), n01(rng), n01(rng));
+    for (int j = 0; j < kNumJoints; ++j) {
+      s.q[j] = truth.q[7 + j] + 1e-4 * n01(rng);
+      s.qd[j] = 0.01 * n01(rng);
+      s.tau[j] = gen[6 + j] + 0.5 * n01(rng);
+    }
+  }
+  size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(est.step(samples[k], 0.001).q.data());
+    k = (k + 1) % samples.size();
+  }
+}
+BENCHMARK(BM_StateEstimatorStep);
 
 }  // namespace
 

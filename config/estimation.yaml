@@ -88,3 +88,37 @@ sensors:
 # a live reading repeats 20 times in a row with probability ~1e-13).
 faults:
   encoder_stuck_samples: 20
+
+# The scan-to-map correction (src/estimation/scan_matcher.cc; the paper's ref [49] corrects the
+# leg-inertial odometry by LiDAR scan matching): every depth scan, before it is inserted, is
+# matched against a reference height grid kept from the first points each cell received (sensed
+# map only), on flat patches the terrain map says face up, and the base's height corrected in
+# the filter.
+scan_correction:
+  enabled: true
+  # Points used of a scan (of the 160 x 120 rays), and the fewest matched for a correction.
+  max_points: 1500
+  min_points: 200
+  # A point further than this from the map's surface is not matched (an edge, what the map has not
+  # seen), m; surfaces facing up to 45 degrees (normal z >= 0.7).
+  max_residual: 0.05
+  min_normal_z: 0.7
+  # A point's height against its reference cell, 1 sigma (the Xtion's ~2 mm and the cell's own
+  # mean), and the correction's least sigma (the reference's error is shared by every point, it
+  # does not average out; ours), m.
+  point_sigma: 0.005
+  min_sigma: 0.003
+  # A larger height correction than this is not trusted, m (ours: 10x the drift of a course).
+  max_correction: 0.05
+  # The reference grid: its cell (m; the map's resolution), the points a cell averages before it
+  # is frozen (half a second of scans of a patch at 20 Hz), the largest spread of a frozen cell's
+  # heights that is still a flat patch (m; twice the Xtion's ~2 mm at 1 m: no edge), and its
+  # size in cells per side (modulo addressing: 20 m at 2 cm; ~24 MB).
+  ref_cell: 0.02
+  ref_points: 10
+  ref_spread: 0.004
+  ref_size: 1024
+  # Only points this close to the sensor are matched or kept, m: the Xtion's error and its
+  # disparity step grow as the distance squared (~1.5 mm at 0.6 m, ~4 mm at 1 m, ~1 cm at 1.5 m:
+  # the far points of a cell share their quantization, a bias no averaging removes).
+  max_range: 1.0

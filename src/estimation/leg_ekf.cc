@@ -191,4 +191,16 @@ const LegEkfUpdate& LegEkf::update(const FootArray<Vec3>& foot_in_base,
   return last_;
 }
 
+void LegEkf::update_height(double dz, double variance) {
+  if (!std::isfinite(dz) || !(variance > 0.0)) return;
+  const int z = kR + 2;
+  const double S = P_(z, z) + variance;
+  const Eigen::Matrix<double, kEkfStateSize, 1> K = P_.col(z) / S;
+  inject(K * dz);
+  // P ← P − K (P_z·), symmetrized.
+  const Eigen::Matrix<double, 1, kEkfStateSize> row = P_.row(z);
+  P_.noalias() -= K * row;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+}
+
 }  // namespace quadstep::estimation

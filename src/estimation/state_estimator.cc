@@ -166,4 +166,18 @@ const RobotState& StateEstimator::step(const SensorSample& in, double dt) {
   return state_;
 }
 
+double StateEstimator::correct_height(double dz, double variance) {
+  const double before = ekf_.position().z();
+  ekf_.update_height(dz, variance);
+  ++counters_.scan_corrections;
+  state_.q.head<3>() = ekf_.position();
+  const Quat& a = ekf_.attitude();
+  state_.q[3] = a.w();
+  state_.q[4] = a.x();
+  state_.q[5] = a.y();
+  state_.q[6] = a.z();
+  state_.v.head<3>() = ekf_.velocity();
+  return ekf_.position().z() - before;
+}
+
 }  // namespace quadstep::estimation

@@ -61,6 +61,7 @@ nlohmann::json EstimationErrors::to_json() const {
                         {"stance_feet_slip_gate", counters.kinematics_rejected}}},
           {"contact_changes", counters.contact_changes},
           {"slips", counters.slips},
+          {"scan_corrections", counters.scan_corrections},
           {"gyro_bias", {{"estimated", v3(gyro_bias)}, {"true", v3(gyro_bias_true)}}},
           {"accel_bias", {{"estimated", v3(accel_bias)}, {"true", v3(accel_bias_true)}}}};
 }

@@ -73,6 +73,49 @@ void torques_png(const std::filesystem::path& path, const RunLog& log, double li
   viz::write_png(path, img);
 }
 
+// The state estimate against the truth (issue 25): the base's path from above (true solid,
+// estimated dashed), then the position errors over time (x, y, z) and the roll/pitch/yaw errors.
+void estimation_png(const std::filesystem::path& path, const RunLog& log) {
+  const auto& t = log.column("t");
+  const int w = 1000, h0 = 380, h = 280;
+  viz::Image img(w, h0 + 2 * h, viz::colors::kWhite);
+  {
+    viz::Plot p("base path: true vs estimated", "x [m]", "y [m]");
+    p.add_series("true", log.column("base_x"), log.column("base_y"), viz::colors::kBlue, 2.0);
+    p.add_series("estimated", log.column("est_x"), log.column("est_y"), viz::colors::kOrange, 2.0,
+                 true);
+    p.draw(img, 0, 0, w, h0);
+  }
+  auto diff = [&](const char* a, const char* b, double scale, bool angle) {
+    const auto &x = log.column(a), &y = log.column(b);
+    std::vector<double> d(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double e = x[i] - y[i];
+      if (angle) e = std::remainder(e, 2.0 * M_PI);
+      d[i] = scale * e;
+    }
+    return d;
+  };
+  {
+    viz::Plot p("", "", "position error [cm]");
+    const char* est[3] = {"est_x", "est_y", "est_z"};
+    const char* tru[3] = {"base_x", "base_y", "base_z"};
+    const char* name[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i)
+      p.add_series(name[i], t, diff(est[i], tru[i], 100.0, false), viz::palette_color(i), 1.5);
+    p.draw(img, 0, h0, w, h);
+  }
+  {
+    viz::Plot p("", "t [s]", "attitude error [deg]");
+    const char* est[3] = {"est_roll", "est_pitch", "est_yaw"};
+    const char* tru[3] = {"roll", "pitch", "yaw"};
+    for (int i = 0; i < 3; ++i)
+      p.add_series(tru[i], t, diff(est[i], tru[i], 180.0 / M_PI, true), viz::palette_color(i), 1.5);
+    p.draw(img, 0, h0 + h, w, h);
+  }
+  viz::write_png(path, img);
+}
+
 // The part of the terrain's exact cost grid around the run, plus the heights on the same cells.
 struct Crop {
   int nx = 0, ny = 0;
@@ -214,6 +257,10 @@ std::vector<std::filesystem::path> write_run_pictures(const std::filesystem::pat
   if (log.has("tau_lf_haa")) {
     torques_png(dir / "torques.png", log, options.torque_limit);
     written.push_back(dir / "torques.png");
+  }
+  if (log.has("est_x")) {
+    estimation_png(dir / "estimation.png", log);
+    written.push_back(dir / "estimation.png");
   }
 
   std::vector<Vec2> com;

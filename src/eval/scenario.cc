@@ -5,6 +5,7 @@
 #include "quadstep/core/error.h"
 #include "quadstep/core/math.h"
 #include "quadstep/core/paths.h"
+#include "quadstep/estimation/scan_matcher.h"
 #include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/plan/motion_plan.h"
 #include "quadstep/planners/registry.h"
@@ -123,6 +124,8 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
         *world_, sim::ProprioceptiveParams::from_config(cfg));
     estimator_ = std::make_unique<estimation::StateEstimator>(
         estimation::StateEstimatorParams::from_config(cfg), *estimator_model_);
+    scan_matcher_ = std::make_unique<estimation::ScanMatcher>(
+        estimation::ScanMatcherParams::from_config(cfg));
   }
 
   // The sensed map: the floor under the feet and a scan from the standing start before anything
@@ -240,6 +243,19 @@ ScenarioResult Scenario::run(const std::function<void(const sim::StepSample&)>& 
   run.pushes = opt_.pushes;
   run.stop_when_finished = opt_.planner != "none";
 
+  // The scan-to-map correction of the estimate (estimation.scan_correction), on the sensed map:
+  // each scan matched against the map before it is inserted, while the estimate drives the loop.
+  if (pipeline_ && estimator_ && opt_.estimator_drives && scan_matcher_->params().enabled) {
+    pipeline_->set_scan_correction([this](const mapping::PointCloud& cloud,
+                                          const mapping::Pose& base) -> Vec3 {
+      const estimation::ScanMatch m =
+          scan_matcher_->match(cloud.points, cloud.origin, base.position, pipeline_->map());
+      const double dz = m.ok ? estimator_->correct_height(m.dz, m.variance) : 0.0;
+      // The reference learns the scan as it will be registered (shifted by the correction).
+      scan_matcher_->add_to_reference(cloud.points, cloud.origin);
+      return Vec3(0.0, 0.0, dz);
+    });
+  }
   RunRecorder recorder(*world_, opt_.log ? log_rate_hz_ : 0.0, estimator_ != nullptr);
   sim::Runner runner(*world_, *controller_, source);
   runner.set_estimator(sensors_.get(), estimator_.get(), opt_.estimator_drives);

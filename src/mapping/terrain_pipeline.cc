@@ -56,9 +56,21 @@ int TerrainPipeline::scan(const mjModel* m, const mjData* d, const Pose& base_tr
                           const Pose& base_estimate, double t) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = sensor_.scan(m, d, base_true, base_estimate, t, cloud_);
+  Vec3 shift = Vec3::Zero();
+  if (correction_) {
+    const auto c0 = std::chrono::steady_clock::now();
+    shift = correction_(cloud_, base_estimate);
+    if (shift.allFinite() && shift.squaredNorm() > 0.0) {
+      for (Vec3& p : cloud_.points) p += shift;
+      cloud_.origin += shift;
+    }
+    last_correction_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
+    max_correction_ms_ = std::max(max_correction_ms_, last_correction_ms_);
+  }
   occ_.insert(cloud_);
   // The area of interest follows the robot (as the robot knows it: the estimate).
-  map_.move_to(base_estimate.position.x(), base_estimate.position.y());
+  map_.move_to(base_estimate.position.x() + shift.x(), base_estimate.position.y() + shift.y());
   map_.update(occ_);
   last_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

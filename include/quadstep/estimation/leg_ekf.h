@@ -74,6 +74,10 @@ class LegEkf {
   const LegEkfUpdate& update(const FootArray<Vec3>& foot_in_base,
                              const FootArray<Mat3>& foot_cov, const FootArray<bool>& contact);
 
+  // An absolute height measurement: the base is `dz` higher than estimated (world up), with
+  // variance `variance` (the scan-to-map correction). A scalar Kalman update on δr_z.
+  void update_height(double dz, double variance);
+
   const Vec3& position() const { return r_; }
   const Vec3& velocity() const { return v_; }
   const Quat& attitude() const { return q_; }

@@ -57,6 +57,7 @@ struct EstimatorCounters {
   long kinematics_rejected = 0;      // stance-foot measurements the χ² gate rejected (slip)
   long contact_changes = 0;
   long slips = 0;                    // stance feet found slipping (each slip once)
+  long scan_corrections = 0;         // scan-to-map height corrections fused
 };
 
 class StateEstimator {
@@ -70,6 +71,10 @@ class StateEstimator {
   // One sample over dt: the prediction by its IMU data, then the contact estimate and the stance
   // feet's kinematic update at its encoders. Returns the estimate (valid until the next call).
   const RobotState& step(const SensorSample& sample, double dt);
+
+  // The scan-to-map correction (ScanMatcher): the base `dz` higher than estimated, with variance;
+  // the estimate updated at once. Returns the change of the estimated height (m).
+  double correct_height(double dz, double variance);
 
   const RobotState& state() const { return state_; }
   const FootArray<bool>& contact() const { return contact_; }

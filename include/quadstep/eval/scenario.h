@@ -20,6 +20,7 @@
 
 #include "quadstep/control/controller.h"
 #include "quadstep/core/config.h"
+#include "quadstep/estimation/scan_matcher.h"
 #include "quadstep/eval/run_recorder.h"
 #include "quadstep/mapping/map_accuracy.h"
 #include "quadstep/plan/reference_source.h"
@@ -125,6 +126,7 @@ class Scenario {
   std::unique_ptr<robot::RobotModel> estimator_model_;
   std::unique_ptr<sim::ProprioceptiveSensors> sensors_;
   std::unique_ptr<estimation::StateEstimator> estimator_;
+  std::unique_ptr<estimation::ScanMatcher> scan_matcher_;
 };
 
 // Scenario(options, config).run().

@@ -14,6 +14,8 @@
 // allocation to the chain and the sensor and update stages allocate none.
 #include <mujoco/mujoco.h>
 
+#include <functional>
+
 #include "quadstep/core/config.h"
 #include "quadstep/core/types.h"
 #include "quadstep/mapping/depth_sensor.h"
@@ -107,6 +109,16 @@ class TerrainPipeline {
   // points.
   int initialize_floor(const FootArray<Vec3>& contacts, const Pose& base);
 
+  // The state estimator's scan-to-map correction (issue 25): called with every scan's points
+  // (world, through the estimated pose) and that pose before the points are inserted; returns the
+  // shift (world) the estimate moved by, which is then applied to the points and the origin so
+  // that they go into the map through the corrected pose. Unset: no correction.
+  using ScanCorrection = std::function<Vec3(const PointCloud& cloud, const Pose& base_estimate)>;
+  void set_scan_correction(ScanCorrection c) { correction_ = std::move(c); }
+  // Wall time of the last correction (ms), within the scan's.
+  double last_correction_ms() const { return last_correction_ms_; }
+  double max_correction_ms() const { return max_correction_ms_; }
+
   const TerrainMap& map() const { return map_; }
   // What the planner gets (PlanningMap over map()).
   const terrain::TerrainModel& planning_map() const { return planning_; }
@@ -130,6 +142,8 @@ class TerrainPipeline {
   TerrainMap map_;
   PlanningMap planning_;
   PointCloud cloud_;
+  ScanCorrection correction_;
+  double last_correction_ms_ = 0.0, max_correction_ms_ = 0.0;
   double next_scan_ = -1.0;  // < 0: the first maybe_scan() scans
   int scans_ = 0;
   long points_ = 0;
