@@ -9,7 +9,9 @@
 #include "quadstep/core/config.h"
 #include "quadstep/core/paths.h"
 #include "quadstep/estimation/leg_ekf.h"
+#include "quadstep/estimation/scan_matcher.h"
 #include "quadstep/estimation/state_estimator.h"
+#include "quadstep/terrain/terrain_spec.h"
 
 namespace {
 
@@ -86,6 +88,26 @@ void BM_StateEstimatorStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StateEstimatorStep);
+
+// One scan-to-map correction (issue bar: within the mapping budget, <= 20 ms a scan): the match
+// of a full 160 x 120 scan of flat ground against a learned reference, and its addition to it.
+void BM_ScanCorrection(benchmark::State& state) {
+  const auto flat = terrain::TerrainSpec::load("flat");
+  estimation::ScanMatcher m(estimation::ScanMatcherParams::from_config(Config::load_default()));
+  std::mt19937 rng{9};
+  std::normal_distribution<double> n01;
+  std::vector<Vec3> scan;
+  for (int i = 0; i < 120; ++i)
+    for (int j = 0; j < 160; ++j)
+      scan.emplace_back(0.9 + 0.005 * i, -0.4 + 0.005 * j, 0.002 * n01(rng));
+  const Vec3 sensor(0.5, 0.0, 0.65), base(0.0, 0.0, 0.6);
+  for (int k = 0; k < 12; ++k) m.add_to_reference(scan, sensor);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(m.match(scan, sensor, base, flat).dz);
+    m.add_to_reference(scan, sensor);
+  }
+}
+BENCHMARK(BM_ScanCorrection)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -23,10 +23,14 @@ ekf:
   # χ² gate on one stance foot's 3-D residual (99.9 %, 3 dof): beyond it the foot is taken as
   # slipping and its measurement rejected; 0 = off.
   chi2_gate: 16.27
-  # Initial standard deviations: m, m/s, rad (roll/pitch), rad (yaw), m, m/s², rad/s.
+  # Initial standard deviations: m, m/s, rad (roll/pitch), rad (yaw), m, m/s², rad/s. The filter
+  # starts from the known start pose (the robot standing where the map begins), so its tilt is
+  # known to 0.1 degree: with a loose tilt (0.02 rad) the filter took a part of the accelerometer's
+  # turn-on bias for a pitch error (unobservable apart while walking straight), and the height
+  # drifted 3.3 cm over 10 m at one seed of three (4 mm with 0.002).
   init_position: 0.01
   init_velocity: 0.05
-  init_tilt: 0.02
+  init_tilt: 0.002
   init_yaw: 0.01
   init_foot: 0.02
   init_accel_bias: 0.1

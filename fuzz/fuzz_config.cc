@@ -40,9 +40,15 @@ void collect(const YAML::Node& n, const std::string& key) {
 void read_like_default(const quadstep::Config& cfg, const std::string& key, const YAML::Node& def) {
   if (def.IsSequence()) {
     bool numbers = def.size() > 0;
-    for (const auto& item : def) numbers = numbers && item.IsScalar() && [&] {
-      try { item.as<double>(); return true; } catch (const YAML::Exception&) { return false; }
-    }();
+    for (const auto& item : def)
+      numbers = numbers && item.IsScalar() && [&] {
+        try {
+          item.as<double>();
+          return true;
+        } catch (const YAML::Exception&) {
+          return false;
+        }
+      }();
     if (numbers) (void)cfg.get_list(key, def.size());
     return;
   }

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-
 namespace quadstep::estimation {
 
 ScanMatcherParams ScanMatcherParams::from_config(const Config& cfg) {
@@ -61,8 +60,8 @@ void ScanMatcher::add_to_reference(const std::vector<Vec3>& points, const Vec3& 
   }
 }
 
-ScanMatch ScanMatcher::match(const std::vector<Vec3>& points, const Vec3& origin,
-                             const Vec3& base, const terrain::TerrainModel& map) const {
+ScanMatch ScanMatcher::match(const std::vector<Vec3>& points, const Vec3& origin, const Vec3& base,
+                             const terrain::TerrainModel& map) const {
   const double r2 = p_.max_range * p_.max_range;
   ScanMatch out;
   if (points.empty()) return out;

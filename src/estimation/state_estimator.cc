@@ -8,7 +8,8 @@ ContactEstimatorParams ContactEstimatorParams::from_config(const Config& cfg) {
   ContactEstimatorParams p;
   p.on_force = cfg.get_in("estimation.contact.on_force", 0.0, 1e5);
   p.off_force = cfg.get_in("estimation.contact.off_force", 0.0, p.on_force);
-  p.debounce_samples = static_cast<int>(cfg.get_int_in("estimation.contact.debounce_samples", 1, 1000));
+  p.debounce_samples =
+      static_cast<int>(cfg.get_int_in("estimation.contact.debounce_samples", 1, 1000));
   p.slip_speed = cfg.get_in("estimation.contact.slip_speed", 0.001, 100.0);
   p.slip_samples = static_cast<int>(cfg.get_int_in("estimation.contact.slip_samples", 1, 1000));
   return p;
@@ -117,7 +118,8 @@ const RobotState& StateEstimator::step(const SensorSample& in, double dt) {
     // The foot centre, less how far rolling has carried it since touch-down (world, then base).
     foot_in_base_[i] = model_.leg_fk(f, ql);
     if (contact_[i]) {
-      const Eigen::AngleAxisd turn(model_.foot_body_rotation(f) * shin_at_touchdown_[i].transpose());
+      const Eigen::AngleAxisd turn(model_.foot_body_rotation(f) *
+                                   shin_at_touchdown_[i].transpose());
       const Vec3 dphi = turn.angle() * turn.axis();
       const Vec3 rolled = dphi.cross(Vec3(0.0, 0.0, model_.foot_radius()));
       foot_in_base_[i] -= R.transpose() * rolled;

@@ -160,6 +160,7 @@ MapStats Scenario::map_stats() const {
   m.scans = pipeline_->scans();
   m.mean_scan_ms = m.scans > 0 ? pipeline_->total_scan_ms() / m.scans : 0.0;
   m.max_scan_ms = pipeline_->max_scan_ms();
+  m.max_scan_correction_ms = pipeline_->max_correction_ms();
   m.accuracy = mapping::compare_maps(pipeline_->map(), terrain_, &pipeline_->planning_map());
   return m;
 }
@@ -170,6 +171,7 @@ nlohmann::json MapStats::to_json() const {
   j["start_scans"] = start_scans;
   j["mean_scan_ms"] = mean_scan_ms;
   j["max_scan_ms"] = max_scan_ms;
+  j["max_scan_correction_ms"] = max_scan_correction_ms;
   return j;
 }
 

@@ -1,5 +1,7 @@
 #include "quadstep/sim/scene.h"
 
+#include <tinyxml2.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -9,8 +11,6 @@
 #include <mutex>
 #include <stdexcept>
 
-#include <tinyxml2.h>
-
 #include "quadstep/core/error.h"
 
 namespace quadstep::sim {
@@ -19,7 +19,8 @@ std::string assemble_scene(const std::string& robot, const terrain::TerrainSpec&
                            const std::string& origin) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(robot.c_str(), robot.size()) != tinyxml2::XML_SUCCESS)
-    throw_input_error(origin, doc.ErrorLineNum(), "", std::string("not valid XML: ") + doc.ErrorStr());
+    throw_input_error(origin, doc.ErrorLineNum(), "",
+                      std::string("not valid XML: ") + doc.ErrorStr());
   tinyxml2::XMLElement* root = doc.RootElement();
   if (!root || std::strcmp(root->Name(), "mujoco") != 0)
     throw_input_error(origin, 0, "", "the root element is not <mujoco>");

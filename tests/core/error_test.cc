@@ -1,8 +1,8 @@
 // InputError's one-line promise: the command line prints the message as the one line of an exit
 // code 2, so no message may break it (the fuzz targets found yaml-cpp's and MuJoCo's that did).
-#include <gtest/gtest.h>
-
 #include "quadstep/core/error.h"
+
+#include <gtest/gtest.h>
 
 namespace quadstep {
 namespace {
@@ -15,8 +15,9 @@ TEST(InputError, EveryMessageIsOneLine) {
             std::string("hyq.xml: MuJoCo: XML Error: problem reading attribute 'rgba'; "
                         "Element 'geom', line 5"));
   // yaml-cpp quotes the offending character back, here a line break.
-  EXPECT_EQ(std::string(InputError("t.yaml:4: malformed YAML: unknown escape character: \n").what()),
-            "t.yaml:4: malformed YAML: unknown escape character:");
+  EXPECT_EQ(
+      std::string(InputError("t.yaml:4: malformed YAML: unknown escape character: \n").what()),
+      "t.yaml:4: malformed YAML: unknown escape character:");
   // A value with a tab, a carriage return and a bell in it.
   EXPECT_EQ(std::string(InputError("x: 'a\tb\rc\x07'").what()), "x: 'a\\tb\\rc\\x07'");
   const std::string plain = "file.yaml:3: boxes[0].size: must be positive";

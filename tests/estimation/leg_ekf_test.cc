@@ -90,7 +90,9 @@ struct Options {
 Trial simulate(const Options& o, LegEkfParams params = LegEkfParams{}) {
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> n01;
-  auto noise = [&](double sigma) { return Vec3(sigma * n01(rng), sigma * n01(rng), sigma * n01(rng)); };
+  auto noise = [&](double sigma) {
+    return Vec3(sigma * n01(rng), sigma * n01(rng), sigma * n01(rng));
+  };
   LegEkf ekf(params);
   FootArray<Vec3> feet;
   for (int i = 0; i < 4; ++i) feet[i] = Crawl::nominal(i, 0.0);
@@ -117,7 +119,8 @@ Trial simulate(const Options& o, LegEkfParams params = LegEkfParams{}) {
       feet[o.slip_foot].x() += o.slip_speed * kDt;
     // The IMU (at the trunk's origin): specific force and rate in the base frame, noisy, biased.
     const Mat3 R = Truth::rotation(t);
-    Vec3 accel = R.transpose() * (Truth::acceleration(t) + Vec3(0, 0, kG)) + o.accel_bias + noise(sa);
+    Vec3 accel =
+        R.transpose() * (Truth::acceleration(t) + Vec3(0, 0, kG)) + o.accel_bias + noise(sa);
     const Vec3 gyro = Truth::rate(t) + o.gyro_bias + noise(sg);
     if (o.nan_every > 0 && k % o.nan_every == 0) accel.x() = std::nan("");
     if (o.spike_every > 0 && k % o.spike_every == 0) accel.z() += 50 * kG;
@@ -155,11 +158,11 @@ TEST(LegEkf, TracksASyntheticCrawlWithinTheBars) {
     Options o;
     o.seed = seed;
     const Trial r = simulate(o);
-    std::printf("seed %u: drift %.1f mm over %.2f m, height %.1f mm, tilt max %.3f deg, velocity "
-                "rms %.1f mm/s, gyro bias x %.5f (%.5f) y %.5f (%.5f) rad/s\n",
-                seed, 1e3 * r.drift_xy, r.distance, 1e3 * r.drift_z,
-                r.max_tilt_error * 180 / M_PI, 1e3 * r.velocity_rms, r.gyro_bias.x(),
-                o.gyro_bias.x(), r.gyro_bias.y(), o.gyro_bias.y());
+    std::printf(
+        "seed %u: drift %.1f mm over %.2f m, height %.1f mm, tilt max %.3f deg, velocity "
+        "rms %.1f mm/s, gyro bias x %.5f (%.5f) y %.5f (%.5f) rad/s\n",
+        seed, 1e3 * r.drift_xy, r.distance, 1e3 * r.drift_z, r.max_tilt_error * 180 / M_PI,
+        1e3 * r.velocity_rms, r.gyro_bias.x(), o.gyro_bias.x(), r.gyro_bias.y(), o.gyro_bias.y());
     EXPECT_LE(r.drift_xy, 0.01 * r.distance) << r.drift_xy;  // ≤ 1 % of the distance
     EXPECT_LE(r.drift_z, 0.02) << r.drift_z;
     EXPECT_LE(r.max_tilt_error, 0.5 * M_PI / 180) << r.max_tilt_error;
@@ -242,7 +245,8 @@ TEST(LegEkf, ReadsItsConfiguration) {
     LegEkfParams::from_config(bad);
     ADD_FAILURE() << "a negative noise density was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("estimation.ekf.gyro_noise"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("estimation.ekf.gyro_noise"), std::string::npos)
+        << e.what();
   }
 }
 

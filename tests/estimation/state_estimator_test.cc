@@ -37,8 +37,7 @@ struct StandingStream {
     model.update(truth.q, truth.v);
     const double weight = model.total_mass() * 9.81;
     VecV gen = model.bias_forces();
-    for (Foot f : kFeet)
-      gen -= model.foot_jacobian(f).transpose() * Vec3(0.0, 0.0, weight / 4.0);
+    for (Foot f : kFeet) gen -= model.foot_jacobian(f).transpose() * Vec3(0.0, 0.0, weight / 4.0);
     tau = gen.tail<kNumJoints>();
   }
   SensorSample sample(long k) {
@@ -77,7 +76,8 @@ Outcome run(long n, const std::function<void(long, SensorSample&, StandingStream
     SensorSample s = w.sample(k);
     if (fault) fault(k, s, w);
     est.step(s, kDt);
-    if (out.first_slip < 0 && (est.slipping()[0] || est.last_update().rejected[0])) out.first_slip = k;
+    if (out.first_slip < 0 && (est.slipping()[0] || est.last_update().rejected[0]))
+      out.first_slip = k;
   }
   out.position = est.state().q.head<3>();
   out.counters = est.counters();
@@ -117,7 +117,7 @@ TEST(StateEstimator, AStuckOrNanEncoderIsRejectedCountedAndNotPropagated) {
   const Outcome faulty = run(1500, [&](long k, SensorSample& s, StandingStream&) {
     if (k == 500) frozen = s.q[4];
     if (k >= 500 && k < 600) s.q[4] = frozen;  // RF HFE
-    if (k == 900) s.q[8] = NAN;               // LH KFE
+    if (k == 900) s.q[8] = NAN;                // LH KFE
   });
   const int stuck_after = params().encoder_stuck_samples;
   // Stuck from its stuck_after-th repeated sample to the end of the 100 ms, plus the NaN.
@@ -144,8 +144,9 @@ TEST(StateEstimator, ASlippingFootIsRejectedWithin50msAndDoesNotDragTheEstimate)
     };
     const Vec3 q_leg = leg_at(k), qd_leg = (leg_at(k + 1) - leg_at(k - 1)) / (2 * kDt);
     for (int j = 0; j < 3; ++j) {  // as the encoders read it
-      s.q[j] = stream.resolution *
-               std::round((q_leg[j] + stream.angle_noise * stream.n01(stream.rng)) / stream.resolution);
+      s.q[j] =
+          stream.resolution *
+          std::round((q_leg[j] + stream.angle_noise * stream.n01(stream.rng)) / stream.resolution);
       s.qd[j] = qd_leg[j] + 0.01 * stream.n01(stream.rng);
     }
   });

@@ -39,26 +39,37 @@ double at(const nlohmann::json& j, const char* block, const char* key) {
 
 // Open loop against the truth over 10 m of flat ground: horizontal drift ≤ 1 % of the distance,
 // height ≤ 2 cm, roll/pitch ≤ 0.5°, velocity RMS ≤ 2 cm/s, and the roll and pitch gyro biases
-// learned to 20 % (the run lasts well over 30 s).
+// learned to 20 % (the run lasts well over 30 s). At three seeds of the planner and the sensors'
+// noise, each held to the bars.
 TEST(StateEstimation, OpenLoopOverTenMetresOfFlatGroundStaysWithinTheBars) {
-  const eval::CourseRun r =
-      walk(data_path("tests/data/terrains/flat_long.yaml").string(), /*drives=*/false);
-  const eval::RunMetrics& m = r.result.metrics;
-  ASSERT_FALSE(m.fell) << m.stop_reason;
-  ASSERT_TRUE(m.estimation.is_object());
-  const nlohmann::json& e = m.estimation;
-  std::printf("%s\n", e.dump(1).c_str());
-  const double distance = e.at("distance_m").get<double>();
-  ASSERT_GE(distance, 10.0);
-  ASSERT_GE(m.sim_time, 30.0);
-  EXPECT_LE(at(e, "horizontal_m", "end"), 0.01 * distance);
-  EXPECT_LE(at(e, "height_m", "end"), 0.02);
-  EXPECT_LE(at(e, "roll_pitch_deg", "max"), 0.5);
-  EXPECT_LE(at(e, "velocity_mps", "rms"), 0.02);
-  for (int k = 0; k < 2; ++k) {  // roll and pitch rates
-    const double est = e.at("gyro_bias").at("estimated")[k].get<double>();
-    const double truth = e.at("gyro_bias").at("true")[k].get<double>();
-    EXPECT_NEAR(est, truth, 0.2 * std::abs(truth)) << "gyro bias " << k;
+  for (int seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const eval::CourseRun r = walk(data_path("tests/data/terrains/flat_long.yaml").string(),
+                                   /*drives=*/false, "exact", seed);
+    const eval::RunMetrics& m = r.result.metrics;
+    ASSERT_FALSE(m.fell) << m.stop_reason;
+    ASSERT_TRUE(m.estimation.is_object());
+    const nlohmann::json& e = m.estimation;
+    std::printf(
+        "seed %d: drift %.1f mm over %.2f m, height %.1f mm, roll/pitch max %.3f deg, velocity "
+        "rms %.1f mm/s, gyro bias x %.5f (%.5f) y %.5f (%.5f)\n",
+        seed, 1e3 * at(e, "horizontal_m", "end"), e.at("distance_m").get<double>(),
+        1e3 * at(e, "height_m", "end"), at(e, "roll_pitch_deg", "max"),
+        1e3 * at(e, "velocity_mps", "rms"), e["gyro_bias"]["estimated"][0].get<double>(),
+        e["gyro_bias"]["true"][0].get<double>(), e["gyro_bias"]["estimated"][1].get<double>(),
+        e["gyro_bias"]["true"][1].get<double>());
+    const double distance = e.at("distance_m").get<double>();
+    ASSERT_GE(distance, 10.0);
+    ASSERT_GE(m.sim_time, 30.0);
+    EXPECT_LE(at(e, "horizontal_m", "end"), 0.01 * distance);
+    EXPECT_LE(at(e, "height_m", "end"), 0.02);
+    EXPECT_LE(at(e, "roll_pitch_deg", "max"), 0.5);
+    EXPECT_LE(at(e, "velocity_mps", "rms"), 0.02);
+    for (int k = 0; k < 2; ++k) {  // roll and pitch rates
+      const double est = e.at("gyro_bias").at("estimated")[k].get<double>();
+      const double truth = e.at("gyro_bias").at("true")[k].get<double>();
+      EXPECT_NEAR(est, truth, 0.2 * std::abs(truth)) << "gyro bias " << k;
+    }
   }
 }
 

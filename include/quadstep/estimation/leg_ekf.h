@@ -71,8 +71,8 @@ class LegEkf {
   // Leg kinematics: each stance foot's position in the base frame, measured, with its covariance
   // (the encoders' noise through the leg Jacobian); the kinematics noise is added. A foot whose
   // contact turned on since the last update is re-placed first (p_i = r + R s_i).
-  const LegEkfUpdate& update(const FootArray<Vec3>& foot_in_base,
-                             const FootArray<Mat3>& foot_cov, const FootArray<bool>& contact);
+  const LegEkfUpdate& update(const FootArray<Vec3>& foot_in_base, const FootArray<Mat3>& foot_cov,
+                             const FootArray<bool>& contact);
 
   // An absolute height measurement: the base is `dz` higher than estimated (world up), with
   // variance `variance` (the scan-to-map correction). A scalar Kalman update on δr_z.

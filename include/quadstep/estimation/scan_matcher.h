@@ -24,19 +24,19 @@ namespace quadstep::estimation {
 
 struct ScanMatcherParams {
   bool enabled = true;
-  int max_points = 1500;        // points used of a scan (evenly strided)
-  int min_points = 200;         // fewer matched points: no correction
-  double max_residual = 0.05;   // m: a point further from the map's surface is left out
-  double min_normal_z = 0.7;    // surfaces facing up (≤ 45°)
-  double point_sigma = 0.01;    // m: a point's distance to the map's surface, 1 σ
-  double min_sigma = 0.005;     // m: the correction's σ is at least this (the map's own error
-                                // is shared by every point: it does not average out)
-  double max_correction = 0.05; // m: a larger δz is not trusted (no correction)
-  double ref_cell = 0.02;       // m: the reference grid's cell
-  int ref_points = 10;          // points a reference cell averages before it is frozen
-  double ref_spread = 0.004;    // m: a frozen cell's heights spread by at most this (std)
-  int ref_size = 1024;          // cells per side of the reference grid (modulo addressing)
-  double max_range = 1.0;       // m: only points this close to the sensor (its error grows as d²)
+  int max_points = 1500;         // points used of a scan (evenly strided)
+  int min_points = 200;          // fewer matched points: no correction
+  double max_residual = 0.05;    // m: a point further from the map's surface is left out
+  double min_normal_z = 0.7;     // surfaces facing up (≤ 45°)
+  double point_sigma = 0.01;     // m: a point's distance to the map's surface, 1 σ
+  double min_sigma = 0.005;      // m: the correction's σ is at least this (the map's own error
+                                 // is shared by every point: it does not average out)
+  double max_correction = 0.05;  // m: a larger δz is not trusted (no correction)
+  double ref_cell = 0.02;        // m: the reference grid's cell
+  int ref_points = 10;           // points a reference cell averages before it is frozen
+  double ref_spread = 0.004;     // m: a frozen cell's heights spread by at most this (std)
+  int ref_size = 1024;           // cells per side of the reference grid (modulo addressing)
+  double max_range = 1.0;        // m: only points this close to the sensor (its error grows as d²)
   static ScanMatcherParams from_config(const Config& cfg);
 };
 
@@ -51,7 +51,8 @@ class ScanMatcher {
  public:
   explicit ScanMatcher(const ScanMatcherParams& params);
   // `points`: the scan in the world frame as the estimate registered it, seen from `origin` (the
-  // sensor); `base`: the estimated base position; `map`: the terrain map (for which surfaces face up).
+  // sensor); `base`: the estimated base position; `map`: the terrain map (for which surfaces face
+  // up).
   ScanMatch match(const std::vector<Vec3>& points, const Vec3& origin, const Vec3& base,
                   const terrain::TerrainModel& map) const;
   // Adds the scan's points (as registered after the correction) to the reference's cells that

@@ -52,12 +52,12 @@ struct SensorSample {
 
 // What the estimator counted.
 struct EstimatorCounters {
-  long imu_rejected = 0;             // IMU samples rejected (not finite, beyond range)
-  long encoder_rejected = 0;         // joint samples rejected (not finite, off range, stuck)
-  long kinematics_rejected = 0;      // stance-foot measurements the χ² gate rejected (slip)
+  long imu_rejected = 0;         // IMU samples rejected (not finite, beyond range)
+  long encoder_rejected = 0;     // joint samples rejected (not finite, off range, stuck)
+  long kinematics_rejected = 0;  // stance-foot measurements the χ² gate rejected (slip)
   long contact_changes = 0;
-  long slips = 0;                    // stance feet found slipping (each slip once)
-  long scan_corrections = 0;         // scan-to-map height corrections fused
+  long slips = 0;             // stance feet found slipping (each slip once)
+  long scan_corrections = 0;  // scan-to-map height corrections fused
 };
 
 class StateEstimator {

@@ -60,6 +60,7 @@ struct MapStats {
   int start_scans = 0;  // while standing at the start, before the first plan
   int scans = 0;        // all of them, the start's included
   double mean_scan_ms = 0.0, max_scan_ms = 0.0;  // wall time of sense + insert + update
+  double max_scan_correction_ms = 0.0;  // of the estimator's scan correction, within the scan
   // The map at the end against the exact terrain, in the planner's view (mapping/map_accuracy.h).
   mapping::MapComparison accuracy;
   nlohmann::json to_json() const;  // the metrics.json "map" block
