@@ -32,6 +32,7 @@
 #include "quadstep/core/paths.h"
 #include "quadstep/eval/family_suite.h"
 #include "quadstep/eval/report.h"
+#include "quadstep/eval/scenario.h"
 
 namespace quadstep::apps {
 
@@ -272,6 +273,7 @@ void add_report(CLI::App& app) {
   cmd->callback([cmd] {
     Config cfg = load_config(config_dir, sets);
     require_jobs(cfg, jobs);
+    eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
     const std::filesystem::path out(out_dir);
     eval::ReportOptions ro;
     ro.keyframes = !no_keyframes;

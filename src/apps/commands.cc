@@ -359,6 +359,7 @@ void add_run(CLI::App& app) {
     disturbances.append_sets(common.sets);
     const Config cfg = common.load();
     // Every value checked before anything is written or run.
+    eval::check_run_parameters(cfg);
     const double max_duration = limit(cfg, "max_duration");
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p, cfg));
     if (wbc_rate_opt->count() > 0)
@@ -479,6 +480,7 @@ void add_demo(CLI::App& app) {
   common.add_to(cmd);
   cmd->callback([] {
     const Config cfg = common.load();
+    eval::check_run_parameters(cfg);
     eval::ScenarioOptions opt;
     opt.terrain = cfg.get<std::string>("run.demo_terrain");
     opt.controller = "wbc";
@@ -678,6 +680,7 @@ void add_bench(CLI::App& app) {
     disturbances.append_sets(common.sets);
     Config cfg = common.load();
     require_jobs(cfg, jobs);
+    eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
     if (!families.empty()) {
       g_exit_code = bench_families(cfg, families, instances, map, seeds, out_dir);
       return;

@@ -8,6 +8,9 @@
 #include "quadstep/estimation/scan_matcher.h"
 #include "quadstep/mapping/terrain_pipeline.h"
 #include "quadstep/plan/motion_plan.h"
+#include "quadstep/planners/coupled/params.h"
+#include "quadstep/planners/coupled/receding_planner.h"
+#include "quadstep/planners/decoupled/params.h"
 #include "quadstep/planners/registry.h"
 #include "quadstep/sim/runner.h"
 
@@ -52,6 +55,55 @@ class ScanningSource final : public sim::ReferenceSource {
 
 }  // namespace
 
+namespace {
+
+// The loop's parameters of config/sim.yaml, range-checked.
+sim::RunOptions loop_options(const Config& cfg) {
+  sim::RunOptions loop;
+  loop.settle_time = cfg.get_in("sim.settle_time", 0.0, 60.0);
+  loop.fall_min_base_height = cfg.get_in("sim.fall_min_base_height", 0.01, 1.0);
+  loop.fall_max_tilt = cfg.get_in("sim.fall_max_tilt", 0.01, 1.57);
+  loop.torque_noise = cfg.get_in("sim.torque_noise.std", 0.0, 100.0);
+  loop.torque_noise_seed =
+      static_cast<std::uint64_t>(cfg.get_int_in("sim.torque_noise.seed", 0, 1000000000));
+  return loop;
+}
+
+// The estimator's name (estimation.estimator, or the option that gave it), checked.
+std::string estimator_name(const Config& cfg, const std::optional<std::string>& option) {
+  const std::string name = option.value_or(cfg.get<std::string>("estimation.estimator"));
+  if (name != "truth" && name != "ekf") {
+    const std::string problem = "unknown estimator '" + name + "' (choose: truth, ekf)";
+    if (option) throw_input_error("--estimator", 0, "", problem);
+    cfg.fail("estimation.estimator", problem);
+  }
+  return name;
+}
+
+}  // namespace
+
+void check_run_parameters(const Config& cfg) {
+  (void)loop_options(cfg);
+  (void)cfg.get_in("sim.log_rate_hz", 1.0, 1000.0);
+  const double rate = cfg.get_positive("sim.control_rate_hz");
+  if (rate > 1000.0) cfg.fail("sim.control_rate_hz", "must be at most 1000 Hz (the physics rate)");
+  (void)model_error(cfg);
+  (void)cfg.get_in("mapping.terrain.features.friction.min", 0.0, 10.0);
+  (void)control::WbcParams::from_config(cfg);
+  (void)control::JointPdGains::from_config(cfg, "stand");
+  (void)planners::CrawlParams::from_config(cfg);
+  robot::RobotModel model(data_path(cfg.get<std::string>("sim.robot_model")).string());
+  (void)planners::coupled::CoupledParams::from_config(cfg, model);
+  (void)planners::coupled::StallParams::from_config(cfg);
+  (void)planners::decoupled::DecoupledParams::from_config(cfg, model);
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  (void)mapping::TerrainPipelineParams::from_config(cfg, &flat);
+  (void)estimator_name(cfg, std::nullopt);
+  (void)estimation::StateEstimatorParams::from_config(cfg);
+  (void)sim::ProprioceptiveParams::from_config(cfg);
+  (void)estimation::ScanMatcherParams::from_config(cfg);
+}
+
 sim::World::ModelError model_error(const Config& cfg) {
   sim::World::ModelError me;
   me.mass_scale = cfg.get_in("sim.model_error.mass_scale", 0.5, 2.0);
@@ -74,12 +126,7 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
   world_ = std::make_unique<sim::World>(terrain_, robot_xml);
   model_ = std::make_unique<robot::RobotModel>(robot_xml);
   // The loop's parameters, read (and range-checked) once, before any work; run() uses them.
-  loop_.settle_time = cfg.get_in("sim.settle_time", 0.0, 60.0);
-  loop_.fall_min_base_height = cfg.get_in("sim.fall_min_base_height", 0.01, 1.0);
-  loop_.fall_max_tilt = cfg.get_in("sim.fall_max_tilt", 0.01, 1.57);
-  loop_.torque_noise = cfg.get_in("sim.torque_noise.std", 0.0, 100.0);
-  loop_.torque_noise_seed =
-      static_cast<std::uint64_t>(cfg.get_int_in("sim.torque_noise.seed", 0, 1000000000));
+  loop_ = loop_options(cfg);
   log_rate_hz_ = cfg.get_in("sim.log_rate_hz", 1.0, 1000.0);
   // A model error of the simulated robot only (config/sim.yaml model_error; --payload,
   // --mass-error): the controller's model_ keeps the nominal masses.
@@ -112,12 +159,7 @@ Scenario::Scenario(const ScenarioOptions& opt, const Config& cfg)
   if (opt.map != "exact" && opt.map != "sensed")
     throw_input_error("--map", 0, "", "unknown map '" + opt.map + "' (choose: exact, sensed)");
   // The state the loop reads: the truth, or the estimator on the simulated sensors.
-  estimator_name_ = opt.estimator.value_or(cfg.get<std::string>("estimation.estimator"));
-  if (estimator_name_ != "truth" && estimator_name_ != "ekf") {
-    const std::string problem = "unknown estimator '" + estimator_name_ + "' (choose: truth, ekf)";
-    if (opt.estimator) throw_input_error("--estimator", 0, "", problem);
-    cfg.fail("estimation.estimator", problem);
-  }
+  estimator_name_ = estimator_name(cfg, opt.estimator);
   if (estimator_name_ == "ekf") {
     estimator_model_ = std::make_unique<robot::RobotModel>(robot_xml);
     sensors_ = std::make_unique<sim::ProprioceptiveSensors>(

@@ -130,6 +130,13 @@ class Scenario {
   std::unique_ptr<estimation::ScanMatcher> scan_matcher_;
 };
 
+// Every parameter a closed-loop run reads, read and checked as the run would read it (the loop's,
+// the controllers', the planners', the mapping chain's and the estimator's), without running
+// anything: an InputError names the first bad one and where it came from. `bench` and `report`
+// call it before their suites start, so that a bad value is one line and exit code 2 up front,
+// not a failure of every run (issue 26 item 1).
+void check_run_parameters(const Config& config);
+
 // Scenario(options, config).run().
 ScenarioResult run_scenario(const ScenarioOptions& options, const Config& config);
 
