@@ -7,8 +7,8 @@
 // Four shards, round robin over the cases, so ctest runs them side by side. Under the sanitizers
 // (the ASan+UBSan build of `make test`) every process costs ~0.2 s of start and leak check, and
 // the whole corpus ~100 s of CPU: each shard there runs every second of its cases (each kind of
-// input has several cases, so every check still runs under ASan; all 388 passed under ASan once,
-// docs/hardening.md), the Release build all of them.
+// input has several cases, so every check still runs under ASan; QUADSTEP_CORPUS_ALL=1 runs them
+// all, docs/hardening.md), the Release build all of them.
 #include <gtest/gtest.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -19,6 +19,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -99,10 +100,15 @@ bool names_an_origin(const std::string& fragment) {
 }
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
-constexpr size_t kStride = 2;  // under the sanitizers: every second case of a shard
+constexpr size_t kSanitizerStride = 2;  // under the sanitizers: every second case of a shard
 #else
-constexpr size_t kStride = 1;
+constexpr size_t kSanitizerStride = 1;
 #endif
+// QUADSTEP_CORPUS_ALL=1 runs every case under the sanitizers too (the once-per-change full run).
+size_t stride() {
+  const char* all = std::getenv("QUADSTEP_CORPUS_ALL");
+  return all && std::string(all) == "1" ? 1 : kSanitizerStride;
+}
 constexpr int kShards = 4;
 
 class BadInputCorpus : public ::testing::TestWithParam<int> {};
@@ -113,7 +119,7 @@ TEST_P(BadInputCorpus, EveryCaseExitsWithItsCodeAndOneLineNamingTheOrigin) {
   ASSERT_GE(all.size(), 250u);
   // This shard's cases: round robin over the corpus.
   std::vector<Case> cases;
-  for (size_t i = static_cast<size_t>(GetParam()); i < all.size(); i += kShards * kStride)
+  for (size_t i = static_cast<size_t>(GetParam()); i < all.size(); i += kShards * stride())
     cases.push_back(all[i]);
 
   // The placeholders' files and folders.
