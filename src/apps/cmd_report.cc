@@ -273,7 +273,6 @@ void add_report(CLI::App& app) {
   cmd->callback([cmd] {
     Config cfg = load_config(config_dir, sets);
     require_jobs(cfg, jobs);
-    eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
     const std::filesystem::path out(out_dir);
     eval::ReportOptions ro;
     ro.keyframes = !no_keyframes;
@@ -326,6 +325,7 @@ void add_report(CLI::App& app) {
         throw_input_error("--courses", 0, "", "'" + o + "' is not a course of report.courses");
     const Shard shard = parse_shard(shard_text);
     require_writable_dir("--out", out);
+    eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
     const eval::SeedKeys seed_keys = eval::SeedKeys::load(cfg);
     const auto all = eval::expand_suite(planners, maps, courses, seeds, &seed_keys);
     const auto runs = shard.select(all);

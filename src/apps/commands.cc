@@ -359,7 +359,6 @@ void add_run(CLI::App& app) {
     disturbances.append_sets(common.sets);
     const Config cfg = common.load();
     // Every value checked before anything is written or run.
-    eval::check_run_parameters(cfg);
     const double max_duration = limit(cfg, "max_duration");
     for (const auto& p : pushes) opt.pushes.push_back(parse_push(p, cfg));
     if (wbc_rate_opt->count() > 0)
@@ -409,6 +408,7 @@ void add_run(CLI::App& app) {
                     .string();
     require_writable_dir("--out", out_dir);
     if (!video_file.empty()) require_writable_file("--video", video_file);
+    eval::check_run_parameters(cfg);  // the run's parameters, the cheap checks above first
     if (instance) {
       prepare_out_dir(out_dir);
       write_file_atomic(opt.terrain, instance->yaml);
@@ -680,8 +680,8 @@ void add_bench(CLI::App& app) {
     disturbances.append_sets(common.sets);
     Config cfg = common.load();
     require_jobs(cfg, jobs);
-    eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
     if (!families.empty()) {
+      eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
       g_exit_code = bench_families(cfg, families, instances, map, seeds, out_dir);
       return;
     }
@@ -702,6 +702,7 @@ void add_bench(CLI::App& app) {
     for (const eval::SuiteCourse& k : courses)
       (void)eval::push_campaign(cfg, k.terrain, k.goal, seeds.front());
     require_writable_dir("--out", out_dir);
+    eval::check_run_parameters(cfg);  // every run's parameters, before the suite starts
     // A run's seed goes to the parameters that draw random numbers (report.seed_keys: the
     // CMA-ES seed, the depth noise on the sensed map), as in `quadstep report`; a planner and map
     // that draw none run once.

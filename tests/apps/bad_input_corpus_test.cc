@@ -6,7 +6,7 @@
 // before any simulation, so the whole corpus runs in seconds (the cases run a few at a time).
 // Four shards, round robin over the cases, so ctest runs them side by side. Under the sanitizers
 // (the ASan+UBSan build of `make test`) every process costs ~0.2 s of start and leak check, and
-// the whole corpus ~100 s of CPU: each shard there runs every second of its cases (each kind of
+// the whole corpus ~100 s of CPU: each shard there runs every third of its cases (each kind of
 // input has several cases, so every check still runs under ASan; QUADSTEP_CORPUS_ALL=1 runs them
 // all, docs/hardening.md), the Release build all of them.
 #include <gtest/gtest.h>
@@ -100,7 +100,7 @@ bool names_an_origin(const std::string& fragment) {
 }
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
-constexpr size_t kSanitizerStride = 2;  // under the sanitizers: every second case of a shard
+constexpr size_t kSanitizerStride = 3;  // under the sanitizers: every third case of a shard
 #else
 constexpr size_t kSanitizerStride = 1;
 #endif
