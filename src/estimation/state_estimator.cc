@@ -153,8 +153,13 @@ const RobotState& StateEstimator::step(const SensorSample& in, double dt) {
   for (int i = 0; i < kNumLegs; ++i)
     if (last_update_.rejected[i]) ++counters_.kinematics_rejected;
 
-  // The estimate every stage reads.
   state_.t = in.t;
+  publish();
+  return state_;
+}
+
+// The estimate every stage reads, from the filter and the good joint samples.
+void StateEstimator::publish() {
   const Quat& a = ekf_.attitude();
   state_.q.head<3>() = ekf_.position();
   state_.q[3] = a.w();
@@ -165,20 +170,13 @@ const RobotState& StateEstimator::step(const SensorSample& in, double dt) {
   state_.v.head<3>() = ekf_.velocity();
   state_.v.segment<3>(3) = ekf_.angular_rate();
   state_.v.tail<kNumJoints>() = qd_good_;
-  return state_;
 }
 
 double StateEstimator::correct_height(double dz, double variance) {
   const double before = ekf_.position().z();
   ekf_.update_height(dz, variance);
   ++counters_.scan_corrections;
-  state_.q.head<3>() = ekf_.position();
-  const Quat& a = ekf_.attitude();
-  state_.q[3] = a.w();
-  state_.q[4] = a.x();
-  state_.q[5] = a.y();
-  state_.q[6] = a.z();
-  state_.v.head<3>() = ekf_.velocity();
+  publish();
   return ekf_.position().z() - before;
 }
 

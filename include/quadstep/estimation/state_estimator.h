@@ -90,6 +90,8 @@ class StateEstimator {
   const StateEstimatorParams& params() const { return p_; }
 
  private:
+  void publish();  // state_ from the filter and the good joint samples
+
   StateEstimatorParams p_;
   robot::RobotModel& model_;
   LegEkf ekf_;
