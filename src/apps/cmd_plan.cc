@@ -352,6 +352,15 @@ void add_plan_command(CLI::App& app) {
       j["phases"].push_back(p);
     }
     for (const auto& [time, cop] : rp.cop_path()) j["cop_path"].push_back({time, cop.x(), cop.y()});
+    // Per optimized cycle: the command it was given and what it chose (issue 27).
+    j["cycles"] = nlohmann::json::array();
+    for (const auto& c : rp.cycle_choices())
+      j["cycles"].push_back({{"t", c.t},
+                             {"command_speed_mps", c.command_speed},
+                             {"command_scale", c.command_scale},
+                             {"durations_s", c.durations},
+                             {"cycle_duration_s", c.cycle_duration},
+                             {"planned_speed_mps", c.planned_speed}});
     std::vector<double> ms;
     for (double c : rp.cycle_seconds()) ms.push_back(1e3 * c);
     j["planning"] = {{"cycles", ms.size()},

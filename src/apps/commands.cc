@@ -35,6 +35,13 @@ namespace {
 
 int g_exit_code = 0;
 
+// A suite record's walking speed (the paper's: first lift-off to last touch-down), m/s; 0 when
+// the run took no step (null in the record).
+double walking_speed(const nlohmann::json& j) {
+  const auto it = j.find("walking_speed_mps");
+  return it != j.end() && it->is_number() ? it->get<double>() : 0.0;
+}
+
 // Options every subcommand that loads parameters shares.
 struct CommonOptions {
   std::string config_dir;
@@ -53,14 +60,20 @@ struct CommonOptions {
 // sim.model_error.mass_scale, and with `bench` --pushes N --push-force F → bench.pushes.count /
 // force. Ranges are checked where the parameters are read.
 //
-// Also the state the loop reads (issue 25): --estimator truth|ekf → estimation.estimator.
+// Also the state the loop reads (issue 25): --estimator truth|ekf → estimation.estimator; and the
+// commanded walking speed (issue 27): --speed V → coupled.horizon.speed.
 struct DisturbanceOptions {
   std::string estimator;
+  std::string speed;
   std::string payload;
   std::string mass_error;
   std::string pushes;
   std::string push_force;
   void add_to(CLI::App* cmd, bool with_pushes) {
+    cmd->add_option("--speed", speed,
+                    "Commanded walking speed along the course, m/s: the coupled planner's velocity "
+                    "cost (10) aims at it and chooses the step durations (default: "
+                    "coupled.horizon.speed; the decoupled planner's durations are its own)");
     cmd->add_option("--estimator", estimator,
                     "The state the controller and the planners read: truth (the simulator's) or "
                     "ekf (the state estimator on the simulated IMU, encoders and torques; default: "
@@ -88,6 +101,7 @@ struct DisturbanceOptions {
   }
   // The --set entries, after the user's own (so an option wins over a --set of the same key).
   void append_sets(std::vector<std::string>& sets) const {
+    if (!speed.empty()) sets.push_back("coupled.horizon.speed=" + number(speed, "--speed"));
     if (!estimator.empty()) {
       if (estimator != "truth" && estimator != "ekf")
         throw_input_error("--estimator", 0, "",
@@ -731,11 +745,12 @@ void add_bench(CLI::App& app) {
           std::printf(
               "[%d/%d] %-16s %-9s seed %-3d %s  fell %s, CoM x %.2f of %.2f, %d footholds, max "
               "cost "
-              "%.3f, %.3f m/s (steady %.3f), planning median %.0f / max %.0f ms, wall %.1f s; %s\n",
+              "%.3f, walking %.3f m/s (whole run %.3f), planning median %.0f / max %.0f ms, wall "
+              "%.1f s; %s\n",
               ++k, total, r.course.terrain.c_str(), r.planner.c_str(), r.seed, what.c_str(),
               j.value("fell", false) ? "yes" : "no", j.value("x_end", 0.0), j.value("goal_x", 0.0),
-              j.value("footholds", 0), j.value("max_touchdown_cost", 0.0),
-              j.value("average_speed_mps", 0.0), j.value("steady_speed_mps", 0.0),
+              j.value("footholds", 0), j.value("max_touchdown_cost", 0.0), walking_speed(j),
+              j.value("average_speed_mps", 0.0),
               j.value("plan_median_ms", 0.0), j.value("plan_max_ms", 0.0),
               j.value("wall_time_s", 0.0), progress.finished(r.course.duration).c_str());
           std::fflush(stdout);
@@ -753,7 +768,7 @@ void add_bench(CLI::App& app) {
     struct Row {
       int crossed = 0, n = 0;
       double worst = 0, plan_max = 0;
-      std::vector<double> medians, footholds, speeds, totals;
+      std::vector<double> medians, footholds, speeds, walking, totals;
     };
     std::map<std::pair<std::string, std::string>, Row> rows;
     int crossed_all = 0;
@@ -770,12 +785,13 @@ void add_bench(CLI::App& app) {
         row.medians.push_back(j.value("plan_median_ms", 0.0));
         row.footholds.push_back(j.value("footholds", 0.0));
         row.speeds.push_back(j.value("average_speed_mps", 0.0));
+        row.walking.push_back(walking_speed(j));
         row.totals.push_back(j.value("plan_total_ms", 0.0));
       }
       list.push_back(j);
     }
-    std::printf("\n%-16s %-9s %-9s %10s %12s %12s\n", "course", "planner", "crossed", "max cost",
-                "plan med ms", "plan max ms");
+    std::printf("\n%-16s %-9s %-9s %10s %12s %12s %12s\n", "course", "planner", "crossed",
+                "max cost", "walk med m/s", "plan med ms", "plan max ms");
     std::string md_rows;
     for (const auto& c : courses) {
       std::string name = c.terrain;
@@ -784,14 +800,18 @@ void add_bench(CLI::App& app) {
       std::string per_course;
       for (const auto& p : planners) {
         Row& row = rows[{c.name, p}];
-        auto med = row.medians;
-        std::sort(med.begin(), med.end());
-        std::printf("%-16s %-9s %3d of %-3d %10.3f %12.0f %12.0f\n", c.terrain.c_str(), p.c_str(),
-                    row.crossed, row.n, row.worst, med.empty() ? 0.0 : med[med.size() / 2],
-                    row.plan_max);
+        auto median = [](std::vector<double> v) {
+          if (v.empty()) return 0.0;
+          std::sort(v.begin(), v.end());
+          return v[v.size() / 2];
+        };
+        std::printf("%-16s %-9s %3d of %-3d %10.3f %12.3f %12.0f %12.0f\n", c.terrain.c_str(),
+                    p.c_str(), row.crossed, row.n, row.worst, median(row.walking),
+                    median(row.medians), row.plan_max);
         const std::string cells =
             std::to_string(row.crossed) + " of " + std::to_string(row.n) + " | " +
-            range(row.footholds, "%.0f") + " | " + range(row.speeds, "%.3f") + " m/s | " +
+            range(row.footholds, "%.0f") + " | " + range(row.walking, "%.3f") + " m/s | " +
+            range(row.speeds, "%.3f") + " m/s | " +
             range(row.medians, "%.0f") + " / " + range({row.plan_max}, "%.0f") + " ms | " +
             range(row.totals, "%.0f") + " ms | " + range({row.worst}, "%.2f") + " |\n";
         if (planners.size() == 1)
@@ -801,9 +821,9 @@ void add_bench(CLI::App& app) {
       }
       if (planners.size() > 1)
         md_rows += "\n**" + name +
-                   "**\n\n| planner | crossed | footholds | average speed | "
+                   "**\n\n| planner | crossed | footholds | walking speed | whole-run speed | "
                    "planning per cycle, median / max | planning per course | highest touch-down "
-                   "|\n|---|---|---|---|---|---|---|\n" +
+                   "|\n|---|---|---|---|---|---|---|---|\n" +
                    per_course;
     }
     std::printf("\nbench: %d of %d runs crossed\n", crossed_all, total);
@@ -827,8 +847,9 @@ void add_bench(CLI::App& app) {
     const std::string md =
         planners.size() == 1
             ? head + "\n| course, seeds " + seed_list +
-                  " | crossed | footholds | average speed | planning per cycle, median / max | "
-                  "planning per course | highest touch-down |\n|---|---|---|---|---|---|---|\n" +
+                  " | crossed | footholds | walking speed | whole-run speed | planning per cycle, "
+                  "median / max | planning per course | highest touch-down "
+                  "|\n|---|---|---|---|---|---|---|---|\n" +
                   md_rows
             : head + md_rows;
     write_file_atomic(std::filesystem::path(out_dir) / "bench.md", md);

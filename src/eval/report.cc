@@ -258,6 +258,8 @@ nlohmann::json run_record(const SuiteRun& run, const Config& config, const Recor
                 {"foothold_error_max_m", err_max},
                 {"average_speed_mps", m.average_speed},
                 {"steady_speed_mps", r.steady_speed()},
+                // The paper's average speed: first lift-off to last touch-down (null: no step).
+                {"walking_speed_mps", m.walking_speed},
                 {"controller_failures", m.controller_failures},
                 {"result", m.course_result},
                 {"plan_cycles", r.cycle_seconds.size()},

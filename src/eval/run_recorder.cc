@@ -51,6 +51,10 @@ nlohmann::json RunMetrics::to_json() const {
                       {"com_error_mean_m", com_error_mean},
                       {"com_error_rms_m", com_error_rms},
                       {"com_error_max_m", com_error_max},
+                      {"swing_error_rms_m", swing_error_rms},
+                      {"swing_error_max_m", swing_error_max},
+                      {"max_joint_speed_radps", max_joint_speed},
+                      {"joint_speed_violations", joint_speed_violations},
                       {"max_stance_slip_m", max_slip},
                       {"max_foot_drift_m", max_foot_drift},
                       {"torque_limit_violations", torque_limit_violations},
@@ -86,6 +90,10 @@ RunRecorder::RunRecorder(const sim::World& world, double log_rate_hz, bool estim
   const mjtNum* g = world.model()->opt.gravity;
   gravity_ = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   m_.robot_mass = robot_mass(world.model());
+  // The joint speed limit the controller enforces (MuJoCo itself has none).
+  const int vlim = mj_name2id(world.model(), mjOBJ_NUMERIC, "joint_velocity_limit");
+  if (vlim >= 0 && world.model()->numeric_size[vlim] >= 1)
+    joint_speed_limit_ = world.model()->numeric_data[world.model()->numeric_adr[vlim]];
   log_period_ = log_rate_hz > 0 ? 1.0 / log_rate_hz : -1.0;
   if (log_period_ > 0) {
     csv_ =
@@ -182,6 +190,22 @@ void RunRecorder::observe(const sim::StepSample& s) {
     ++com_samples_;
     m_.com_error_max = std::max(m_.com_error_max, e);
   }
+
+  // Swing-foot tracking against the same reference.
+  if (s.ref.phase_index >= 0)
+    for (Foot f : kFeet) {
+      if (s.ref.in_contact[idx(f)]) continue;
+      const double e = (world_.foot_position(f) - s.ref.foot_pos[idx(f)]).norm();
+      swing_err_sq_sum_ += e * e;
+      ++swing_samples_;
+      m_.swing_error_max = std::max(m_.swing_error_max, e);
+    }
+
+  // Measured joint speeds against the limit.
+  double joint_speed = 0;
+  for (int j = 0; j < kNumJoints; ++j) joint_speed = std::max(joint_speed, std::abs(st.v[6 + j]));
+  m_.max_joint_speed = std::max(m_.max_joint_speed, joint_speed);
+  m_.joint_speed_violations += joint_speed > joint_speed_limit_ ? 1 : 0;
 
   // Measured torques (actuator forces) against the model's limits.
   const mjModel* m = world_.model();
@@ -282,6 +306,7 @@ RunMetrics RunRecorder::finish(const sim::RunSummary& summary,
     m_.com_error_mean = com_err_sum_ / com_samples_;
     m_.com_error_rms = std::sqrt(com_err_sq_sum_ / com_samples_);
   }
+  if (swing_samples_ > 0) m_.swing_error_rms = std::sqrt(swing_err_sq_sum_ / swing_samples_);
   std::vector<double> ticks = summary.tick_us;
   if (!ticks.empty()) {
     std::sort(ticks.begin(), ticks.end());

@@ -24,6 +24,14 @@ struct RunMetrics {
   std::string stop_reason;
   // Tracking (only over steps where the reference is valid).
   double com_error_mean = 0, com_error_max = 0, com_error_rms = 0;
+  // Swing-foot tracking: the distance of each swinging foot (the reference says not in contact)
+  // from its reference position, RMS over the swing samples and the maximum, m (issue 27: how
+  // short a swing the controller can track).
+  double swing_error_rms = 0, swing_error_max = 0;
+  // Joint speeds: the largest |q̇| measured, rad/s, and the steps where one exceeds the model's
+  // joint_velocity_limit (models/hyq/hyq.xml: 12 rad/s, the hydraulic joints').
+  double max_joint_speed = 0;
+  long joint_speed_violations = 0;
   // Stance-foot slip: the largest distance a foot slides (its material point at the contact,
   // integrated over one continuous contact). A round foot also rolls, which moves its centre
   // without sliding: that is max_foot_drift, the largest horizontal drift of the foot centre
@@ -121,6 +129,9 @@ class RunRecorder {
   void end_phase(const Vec3& com, const Vec3& com_vel);
   long steps_ = 0, com_samples_ = 0;
   double com_err_sum_ = 0, com_err_sq_sum_ = 0;
+  long swing_samples_ = 0;
+  double swing_err_sq_sum_ = 0;
+  double joint_speed_limit_ = std::numeric_limits<double>::infinity();
   bool first_ = true;
   FootArray<bool> in_contact_{};
   FootArray<Vec3> anchor_{};

@@ -234,6 +234,8 @@ bool RecedingPlanner::step() {
     last_cycle_ = std::move(slow);
   }
   const CycleResult& res = last_cycle_;
+  double kept_scale = 1.0;
+  if (res.retried) kept_scale = res.feasible ? (res.work.slow_cycles > 1 ? 0.0 : 0.5) : 0.0;
   cycle_seconds_.push_back(res.seconds);
   cycle_evals_.push_back(res.evaluations);
   work_.add(res.work);
@@ -268,6 +270,21 @@ bool RecedingPlanner::step() {
   planner_.problem().set_start(state_);
   planner_.problem().evaluate(x_);
   ro = planner_.problem().last_rollout();
+  // What the cycle chose (reports: plan.json "cycles").
+  CycleChoice choice;
+  choice.t = state_.t;
+  choice.command_speed = command_along_;
+  choice.command_scale = kept_scale;
+  choice.feasible = true;
+  for (int i = 0; i < kNumSlots; ++i) {
+    choice.durations[i] = ro[i].duration;
+    choice.cycle_duration += ro[i].duration;
+  }
+  if (choice.cycle_duration > 1e-9)
+    choice.planned_speed =
+        (ro[kNumSlots - 1].end.com_pos.head<2>() - state_.com_pos.head<2>()).dot(course_dir_) /
+        choice.cycle_duration;
+  cycle_choices_.push_back(choice);
   int committed = 0;
   for (int i = 0; i < kNumSlots && committed < P.commit_phases; ++i) {
     const Vec2 from = state_.com_pos.head<2>();

@@ -17,6 +17,20 @@ namespace quadstep::planners::coupled {
 // A committed touch-down (for reports and tests).
 using Touchdown = plan::PlannedTouchdown;
 
+// What one optimized cycle chose (issue 27: the commanded speed a user gives and what the planner
+// made of it): the command along the course after the slow-down at the goal and the command
+// feedback, the speed of the cycle that was kept (0.5 or 0 times the command after an infeasible
+// full-speed one), the durations of the cycle's phases (8), and the planned CoM speed over them.
+struct CycleChoice {
+  double t = 0.0;              // start of the cycle (the predicted state's time), s
+  double command_speed = 0.0;  // m/s along the course
+  double command_scale = 1.0;  // 1, or 0.5 / 0 for the cautious cycles before a hold
+  bool feasible = false;
+  std::array<double, preview::kNumSlots> durations{};  // s, in the cycle's slot order
+  double cycle_duration = 0.0;                         // their sum, s
+  double planned_speed = 0.0;  // planned CoM travel along the course / cycle_duration, m/s
+};
+
 // The stall rule (ours, issue 22): the horizon gives up when the planned CoM has advanced along
 // the course (start → goal) by less than `min_progress` over the last `window` seconds of
 // planned time or the last `window_cycles` optimizations, whichever comes first (a window of 0 is
@@ -64,6 +78,7 @@ class RecedingPlanner {
   // Reports.
   const std::vector<double>& cycle_seconds() const { return cycle_seconds_; }
   const std::vector<long>& cycle_evaluations() const { return cycle_evals_; }
+  const std::vector<CycleChoice>& cycle_choices() const { return cycle_choices_; }
   const std::vector<Touchdown>& touchdowns() const { return touchdowns_; }
   // CoP at every committed phase boundary (linear in between), with its time.
   const std::vector<std::pair<double, Vec2>>& cop_path() const { return cop_path_; }
@@ -122,6 +137,7 @@ class RecedingPlanner {
   double stop_x_ = 0.0;
   std::vector<double> cycle_seconds_;
   std::vector<long> cycle_evals_;
+  std::vector<CycleChoice> cycle_choices_;
   std::vector<Touchdown> touchdowns_;
   std::vector<std::pair<double, Vec2>> cop_path_;
   std::vector<std::vector<Vec2>> polygons_;
