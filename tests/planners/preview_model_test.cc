@@ -341,6 +341,35 @@ TEST(PreviewModel, AppendPhaseBuildsSwingWithClearanceAndLimitedAttitude) {
   EXPECT_GT(st.com_pos.z(), s.com_pos.z());
 }
 
+// Issue 27: a foot stepping down past an edge (the pallet's far edge, x = 1.95, top 0.14)
+// crosses the edge on the descent of its path, below the apex. The apex is raised so that the
+// foot centre clears the edge by the clearance along the whole path, not only at the apex; and
+// a step on flat ground keeps the configured step height (the ground it leaves from and lands on
+// is no obstacle).
+TEST(PreviewModel, SwingClearsAnEdgeAlongItsPathNotOnlyAtTheApex) {
+  const PreviewParams p = params();
+  const terrain::TerrainSpec pallet = terrain::TerrainSpec::load("pallet");
+  for (const double from_x : {1.60, 1.70, 1.80}) {
+    for (const double to_x : {2.02, 2.10, 2.20}) {
+      const Vec3 from(from_x, 0.3, 0.14 + p.foot_radius), to(to_x, 0.3, p.foot_radius);
+      const double h = swing_step_height(p, pallet, from, to);
+      const plan::SwingTrajectory traj(from, to, 0.4, h);
+      double gap_over_edge = 1e9;  // foot centre above the top over the edge's last 5 cm
+      for (int i = 0; i <= 400; ++i) {
+        const Vec3 q = traj.pos(0.4 * i / 400.0);
+        if (q.x() >= 1.90 && q.x() <= 1.95) gap_over_edge = std::min(gap_over_edge, q.z() - 0.14 - p.foot_radius);
+      }
+      // Clear by the clearance, less what falls between the planner's samples (24 a swing).
+      EXPECT_GE(gap_over_edge, p.clearance - 5e-3)
+          << "from x " << from_x << " to x " << to_x << ", step height " << h;
+    }
+  }
+  const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
+  EXPECT_NEAR(swing_step_height(p, flat, Vec3(0.0, 0.0, p.foot_radius),
+                                Vec3(0.3, 0.0, p.foot_radius)),
+              p.step_height, 1e-12);
+}
+
 TEST(PreviewModel, RestPhaseEndsInsideTheSupport) {
   const PreviewParams p = params();
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");

@@ -372,20 +372,59 @@ Vec2 clamp_into_support(const FootArray<Vec3>& feet, const Vec2& q, double margi
 
 double swing_step_height(const PreviewParams& p, const terrain::TerrainModel& terrain,
                          const Vec3& from, const Vec3& to) {
-  // Highest terrain point between lift-off and touch-down (foot-sphere centres), plus the
-  // clearance; the SwingTrajectory apex is max(z_start, z_target) + h·cos(atan(|Δz|/‖Δxy‖)).
-  double highest = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i <= p.clearance_samples; ++i) {
-    const Vec3 q = from + (to - from) * (static_cast<double>(i) / p.clearance_samples);
-    const double h = terrain.height(q.x(), q.y());
-    if (std::isfinite(h)) highest = std::max(highest, h + p.foot_radius);
-  }
+  // The apex of the SwingTrajectory is max(z_start, z_target) + h·cos(atan(|Δz|/‖Δxy‖)).
   const double base = std::max(from.z(), to.z());
   const double dxy = (to - from).head<2>().norm();
-  const double c = std::cos(std::atan2(std::abs(to.z() - from.z()), std::max(dxy, 1e-9)));
-  double h = p.step_height;
-  if (std::isfinite(highest)) h = std::max(h, (highest + p.clearance - base) / std::max(c, 0.1));
-  return h;
+  const double c = std::max(std::cos(std::atan2(std::abs(to.z() - from.z()), std::max(dxy, 1e-9))),
+                            0.1);
+  // Rest-to-rest quintic profile 10s³ − 15s⁴ + 6s⁵ of the trajectory's x, y and z pieces.
+  auto profile = [](double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)); };
+  double apex = base + p.step_height * c;
+  // (1) The apex above the highest terrain point between lift-off and touch-down (foot-sphere
+  // centres) by the clearance.
+  // (2) The foot centre above every obstacle under its path by the clearance (ours, issue 27):
+  // the path descends from the apex over the swing's second half, so a foot stepping down past
+  // an edge crosses the edge below the apex; the faster the swing, the less a WBC's tracking lag
+  // leaves of a clearance kept only at the apex. An obstacle is terrain more than the clearance
+  // above the end point of that half of the swing (lift-off for the lift, touch-down for the
+  // descent): the ground the foot leaves from or lands on is not one. Each sample bounds the
+  // apex from below (z is linear in the apex); the first and last 5 % of each half's profile,
+  // where the foot is over its end points, are left to (1).
+  const double z0 = from.z(), z1 = to.z();
+  // The apex that puts the path's point at time fraction tau above `ground` by the clearance.
+  auto bound_at = [&](double tau, double ground) {
+    const double need = ground + p.foot_radius + p.clearance;
+    if (tau < 0.5) {
+      const double sigma = profile(2.0 * tau);  // lift: z = z0 + (apex − z0)·σ
+      if (ground + p.foot_radius > z0 + p.clearance && sigma > 0.05)
+        apex = std::max(apex, z0 + (need - z0) / sigma);
+    } else {
+      const double sigma = profile(2.0 * tau - 1.0);  // touch-down: z = apex − (apex − z1)·σ
+      if (ground + p.foot_radius > z1 + p.clearance && sigma < 0.95)
+        apex = std::max(apex, (need - z1 * sigma) / (1.0 - sigma));
+    }
+  };
+  const int n = p.clearance_samples;
+  double prev_ground = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= n; ++i) {
+    const double tau = static_cast<double>(i) / n;
+    // (1): the segment's point at this fraction.
+    const Vec3 r = from + (to - from) * tau;
+    const double ground_r = terrain.height(r.x(), r.y());
+    if (std::isfinite(ground_r)) apex = std::max(apex, ground_r + p.foot_radius + p.clearance);
+    // (2): the path's point; between two samples the terrain is taken as the higher of the two,
+    // at both (z is monotonic on each half, so the lower end of the interval is one of them).
+    const Vec3 q = from + (to - from) * profile(tau);
+    double ground = terrain.height(q.x(), q.y());
+    if (!std::isfinite(ground)) ground = -std::numeric_limits<double>::infinity();
+    const double interval = std::max(ground, prev_ground);
+    if (i > 0 && std::isfinite(interval)) {
+      bound_at(static_cast<double>(i - 1) / n, interval);
+      bound_at(tau, interval);
+    }
+    prev_ground = ground;
+  }
+  return (apex - base) / c;
 }
 
 void append_phase(const PreviewParams& p, const terrain::TerrainModel& terrain,
