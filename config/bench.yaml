@@ -27,7 +27,8 @@ family_seeds: [1]
 # Push campaigns (issue 26 item 5; `bench --pushes N --push-force F` set count and force): each run
 # gets `count` pushes on the trunk, `force` N for `duration` s, in a horizontal direction drawn
 # uniformly, at times drawn uniformly in [start, start + per_metre × the course's start-to-goal
-# length] (the walking part: the robot walks at ~0.1 m/s, 10 s/m), at least `spacing` s apart; the
+# length] (the walking part: the robot walks at ~0.15-0.2 m/s, 5-7 s/m; 8 s/m at the 0.1 m/s
+# before issue 27), at least `spacing` s apart; the
 # draw is seeded by the run's seed and the course (the same pushes for every planner). Ours: the
 # issue's 200 N for 0.2 s (0 pushes: the suite as it is); start after the 1 s standing scan and the
 # launch.
@@ -36,5 +37,5 @@ pushes:
   force: 200.0
   duration: 0.2
   start: 5.0
-  per_metre: 8.0
+  per_metre: 5.0
   spacing: 2.0

@@ -7,9 +7,11 @@ preview:
   # Cart-table height h of (2)-(3), m: CoM above the CoP and trunk above the support plane. Ours:
   # HyQ's stance (authors 0.55, xpp 0.58); docs/coupled-planner.md#preview-model-parameters.
   body_height: 0.58
-  # Phase-duration bounds of the schedule (8), s. Ours; stance may be 0 (paper Sec. IV-A2).
+  # Phase-duration bounds of the schedule (8), s. Ours; stance may be 0 (paper Sec. IV-A2). The
+  # swing's lower bound includes load_transfer: 0.4 s is a 0.3 s foot motion, which the WBC tracks
+  # (swing RMS 0.4-0.6 cm); 0.5 s before issue 27, docs/coupled-planner.md#walking-speed.
   stance_duration: [0.0, 0.8]
-  swing_duration: [0.5, 0.9]
+  swing_duration: [0.4, 0.9]
   # CoP-shift bound |δp_x|, |δp_y| per phase (horizontal frame), m. Ours: ~1/3 of the polygon.
   cop_shift: [0.3, 0.5]
   # Foothold region x × y, m: paper Sec. VI-A ("20 cm × 23.5 cm to 34 cm × 28 cm"), Fig. 7.
@@ -39,7 +41,9 @@ cost:
   # Weights of eq. (9): velocity (10), terrain (12), CoM energy / MCoT (11): paper Sec. VI-A.
   velocity_weight: 300.0
   terrain_weight: 30.0
-  cot_weight: 10.0
+  # cot_weight: 10 before issue 27; 2 lets the planner take the longer, faster steps the command
+  # asks for (docs/coupled-planner.md#walking-speed).
+  cot_weight: 2.0
   # Soft constraints weight·‖violation‖₂ + offset (authors' Constraint::computeSoft, default weight
   # 10000); offsets: paper Sec. VI-A "higher weights and a high offset cost".
   cop_constraint:           # (13): CoP inside the support polygon shrunk by r
@@ -127,10 +131,14 @@ solver:                     # CMA-ES (optim::CmaEs); boxes scaled to [0, 10] (au
   bound_evaluations: true
 
 horizon:
-  # Commanded speed along the course, m/s: the task (10 cm/s); paper Table II: 9–13 cm/s.
-  speed: 0.1
-  # Command (goal − CoM)/approach_time capped at `speed`, s: slows at the goal. Ours (~1 cycle).
-  approach_time: 2.0
+  # Commanded speed along the course, m/s (`--speed`). Ours, issue 27: the paper's Table II walked
+  # 9–13 cm/s; at 0.25 the planner walks 20 cm/s on flat ground and slows where the terrain makes
+  # it (median over seeds 1-20: stones 14, pallet 18, full stairs 16, gap25 14 cm/s), every course
+  # crossed on ≥ 19 of 20 seeds; 0.1 before, docs/coupled-planner.md#walking-speed.
+  speed: 0.25
+  # Command (goal − CoM)/approach_time capped at `speed`, s: slows at the goal. Ours (~half a
+  # cycle; 2.0 before issue 27: at 0.25 m/s it slowed 0.5 m before the goal).
+  approach_time: 1.0
   # Stop when the predicted CoM is this close to the goal or the goal line, m. Ours (task: 5–10 cm).
   goal_tolerance: 0.05
   # Final four-foot phase: the CoM to rest at the goal, s. Ours.

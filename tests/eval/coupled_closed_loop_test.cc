@@ -114,21 +114,33 @@ void expect_course(const std::string& terrain, const std::string& map, const Bar
 // 50 course x seed runs crossed; highest touch-downs flat 0.00, gap25 0.67, stones 0.45, pallet
 // 0.01, stairs 0.00).
 
-// Flat ground: the commanded 10 cm/s ± 10 % at every seed, measured on the simulated CoM over the
-// walking part (eval::CourseRun::steady_speed: from the 4th planned touch-down to the 4th last,
-// no launch, no stop). Measured at seeds 1-10: 0.094 0.104 0.107 0.095 0.092 0.106 0.092 0.098
-// 0.100 0.099 m/s.
-TEST(CoupledClosedLoop, WalksFlatGroundAtTheCommandedSpeed) {
+// Flat ground at the default command (coupled.horizon.speed 0.25 m/s, issue 27), the fastest
+// walk: at every seed it crosses at a walking speed (the paper's: first lift-off to last
+// touch-down, measured on the simulated CoM) of at least 18 cm/s, within what the WBC can do: no
+// torque-limit or friction-cone violation and no joint above its 12 rad/s measured, the swing
+// feet within 1 cm RMS of their reference. Measured at seeds 1-20 (`quadstep bench --course flat
+// --seeds 1,...,20`): walking speed median 0.201, 0.173-0.214 m/s; swing RMS 0.5 cm; joint speed
+// at most 9.2 rad/s. (The planner following a command it can reach: CoupledPlanner.
+// PlansFlatGroundAtTheCommandedSpeed.)
+TEST(CoupledClosedLoop, WalksFlatGroundFastWithinTheLimits) {
   const eval::BenchCourse c = bench_course("flat");
   for (const int seed : kSeeds) {
     const CourseRun r = run_course(c, "exact", seed);
     const std::string name = "flat seed " + std::to_string(seed);
+    const eval::RunMetrics& m = r.result.metrics;
     EXPECT_TRUE(r.crossed(goal_margin())) << name << ": " << r.verdict(goal_margin());
     expect_every_foot_stepped(r, name);
-    ASSERT_GT(r.planned.size(), 10u) << name;
-    EXPECT_NEAR(r.steady_speed(), 0.1, 0.01) << name;
-    RecordProperty("steady_speed_mps_seed" + std::to_string(seed),
-                   std::to_string(r.steady_speed()));
+    EXPECT_GE(m.walking_speed, 0.18) << name;
+    EXPECT_EQ(m.torque_limit_violations, 0) << name;
+    EXPECT_EQ(m.friction_cone_violations, 0) << name;
+    EXPECT_EQ(m.joint_speed_violations, 0) << name << ": max " << m.max_joint_speed << " rad/s";
+    EXPECT_GT(m.swing_error_rms, 0.0) << name;  // the swings were measured
+    EXPECT_LE(m.swing_error_rms, 0.01) << name;
+    std::printf("%s: walking %.3f m/s, swing RMS %.2f cm (max %.2f), joint speed max %.1f rad/s\n",
+                name.c_str(), m.walking_speed, 100 * m.swing_error_rms, 100 * m.swing_error_max,
+                m.max_joint_speed);
+    RecordProperty("walking_speed_mps_seed" + std::to_string(seed),
+                   std::to_string(m.walking_speed));
   }
 }
 

@@ -414,35 +414,55 @@ TEST(CoupledPlanner, BranchAndBoundKeepsTheHeadExact) {
   EXPECT_EQ(allocations.count(), 0);
 }
 
-// Flat ground, plan only: the planned steady-state speed against the command (10 cm/s ± 10 %).
-// Without the command feedback (coupled.horizon.max_speed_correction: 0) it varied with the
-// random stream, 0.090-0.121 m/s over solver seeds 1-8 from this standing start (mean 0.109): a
-// one-cycle receding horizon commits only the first phase of each plan, so the executed speed is
-// not the planned average. With it, 0.095-0.107 m/s.
+// Flat ground, plan only: the planned steady-state speed against a command the crawl reaches
+// (10 cm/s ± 10 %, the default before issue 27). Without the command feedback
+// (coupled.horizon.max_speed_correction: 0) it varied with the random stream, 0.090-0.121 m/s over
+// solver seeds 1-8 from this standing start (mean 0.109): a one-cycle receding horizon commits
+// only the first phase of each plan, so the executed speed is not the planned average. With it,
+// 0.095-0.107 m/s. Solver seeds 1-4: the speed does not depend on a lucky stream.
 TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeed) {
-  RecedingPlanner* rp = nullptr;
-  const CourseReport r = plan_course("flat", &rp);
-  ASSERT_TRUE(r.reached);
-  ASSERT_GT(rp->touchdowns().size(), 8u);
-  const double v = rp->steady_speed();
-  EXPECT_NEAR(v, 0.1, 0.01);
-  RecordProperty("flat_speed_mps", std::to_string(v));
-}
-
-// The same bar at other random streams (solver seeds 2-4): the speed does not depend on a lucky
-// stream.
-TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeedWithOtherSeeds) {
   const auto t = terrain::TerrainSpec::load("flat");
-  for (std::uint64_t seed : {2u, 3u, 4u}) {
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     CoupledParams p = params();
+    p.speed = 0.1;
     p.solver.seed = seed;
     RecedingPlanner rp(p, t, standing(t), t.goal());
     rp.plan_all();
     ASSERT_TRUE(rp.reached_goal()) << "seed " << seed;
     ASSERT_GT(rp.touchdowns().size(), 8u) << "seed " << seed;
     const double v = rp.steady_speed();
-    std::printf("flat seed %d planned steady speed %.4f m/s\n", static_cast<int>(seed), v);
+    std::printf("flat seed %d at 0.1 m/s: planned steady speed %.4f m/s\n",
+                static_cast<int>(seed), v);
     EXPECT_NEAR(v, 0.1, 0.01) << "seed " << seed;
+  }
+}
+
+// Flat ground at the default command (coupled.horizon.speed 0.25, issue 27): the crawl's swing
+// and step bounds cap it below the command; the plan walks at least 18 cm/s at every seed, and
+// every cycle the plan reports says what it was commanded and chose (plan.json "cycles").
+TEST(CoupledPlanner, PlansFlatGroundFastAtTheDefaultCommand) {
+  const auto t = terrain::TerrainSpec::load("flat");
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    CoupledParams p = params();
+    p.solver.seed = seed;
+    RecedingPlanner rp(p, t, standing(t), t.goal());
+    rp.plan_all();
+    ASSERT_TRUE(rp.reached_goal()) << "seed " << seed;
+    const double v = rp.steady_speed();
+    std::printf("flat seed %d at %.2f m/s: planned steady speed %.4f m/s\n",
+                static_cast<int>(seed), p.speed, v);
+    EXPECT_GE(v, 0.18) << "seed " << seed;
+    EXPECT_LE(v, p.speed * (1.0 + p.max_speed_correction)) << "seed " << seed;
+    // One choice per optimized cycle, each commanded at most the speed (plus the feedback), its
+    // durations within the schedule's bounds (8).
+    ASSERT_EQ(rp.cycle_choices().size(), rp.cycle_seconds().size()) << "seed " << seed;
+    for (const CycleChoice& c : rp.cycle_choices()) {
+      EXPECT_LE(c.command_speed, p.speed * (1.0 + p.max_speed_correction) + 1e-12);
+      EXPECT_NEAR(c.cycle_duration,
+                  std::accumulate(c.durations.begin(), c.durations.end(), 0.0), 1e-12);
+      for (double d : c.durations)
+        EXPECT_LE(d, std::max(p.preview.swing_duration[1], p.preview.stance_duration[1]) + 1e-9);
+    }
   }
 }
 
