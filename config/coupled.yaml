@@ -8,10 +8,11 @@ preview:
   # HyQ's stance (authors 0.55, xpp 0.58); docs/coupled-planner.md#preview-model-parameters.
   body_height: 0.58
   # Phase-duration bounds of the schedule (8), s. Ours; stance may be 0 (paper Sec. IV-A2). The
-  # swing's lower bound includes load_transfer: 0.4 s is a 0.3 s foot motion, which the WBC tracks
-  # (swing RMS 0.4-0.6 cm); 0.5 s before issue 27, docs/coupled-planner.md#walking-speed.
+  # swing's lower bound includes load_transfer: 0.45 s is a 0.35 s foot motion, which the WBC
+  # tracks (swing RMS 0.3-0.4 cm); 0.5 s before issue 27, 0.4 measured faster but less sure on the
+  # sensed stones, docs/coupled-planner.md#walking-speed.
   stance_duration: [0.0, 0.8]
-  swing_duration: [0.4, 0.9]
+  swing_duration: [0.45, 0.9]
   # CoP-shift bound |δp_x|, |δp_y| per phase (horizontal frame), m. Ours: ~1/3 of the polygon.
   cop_shift: [0.3, 0.5]
   # Foothold region x × y, m: paper Sec. VI-A ("20 cm × 23.5 cm to 34 cm × 28 cm"), Fig. 7.
@@ -76,6 +77,11 @@ cost:
     # The swing leg's HFE along its path this far inside its range, rad. Ours: measured, see
     # docs/coupled-planner.md#reach-and-hfe-constraints.
     swing_hfe_margin: 0.0
+    # Peak vertical speed of a swing foot (3.75 × the height from the lower end point to the apex
+    # ÷ the foot's motion time), m/s (0 = off). Ours, issue 27: the knee's speed follows it, ~5
+    # rad/s per m/s (pallet: 2.25 m/s → 11.6 rad/s, 3.0 → 14.7), so 2.2 keeps the hydraulic joints'
+    # 12 rad/s (models/hyq/hyq.xml); docs/coupled-planner.md#walking-speed.
+    max_swing_vertical_speed: 2.2
   shin_constraint:          # ours: the shins clear edges; docs/coupled-planner.md#shin-constraint
     # (1) at touch-down the terrain within `length` on the shin's side rises at most `step`.
     length: 0.15            # m
@@ -132,12 +138,12 @@ solver:                     # CMA-ES (optim::CmaEs); boxes scaled to [0, 10] (au
 
 horizon:
   # Commanded speed along the course, m/s (`--speed`). Ours, issue 27: the paper's Table II walked
-  # 9–13 cm/s; at 0.25 the planner walks 20 cm/s on flat ground and slows where the terrain makes
-  # it (median over seeds 1-20: stones 14, pallet 18, full stairs 16, gap25 14 cm/s), every course
-  # crossed on ≥ 19 of 20 seeds; 0.1 before, docs/coupled-planner.md#walking-speed.
-  speed: 0.25
+  # 9–13 cm/s; at 0.2 the planner walks 16 cm/s on flat ground and slows where the terrain makes
+  # it (walking-speed medians over seeds 1-20: stones 12.5, pallet 13.7, gap25 12.0, full stairs
+  # 12.7 cm/s); 0.1 before. Faster commands cost crossings: docs/coupled-planner.md#walking-speed.
+  speed: 0.2
   # Command (goal − CoM)/approach_time capped at `speed`, s: slows at the goal. Ours (~half a
-  # cycle; 2.0 before issue 27: at 0.25 m/s it slowed 0.5 m before the goal).
+  # cycle; 2.0 before issue 27: at 0.2 m/s it slowed 0.4 m before the goal).
   approach_time: 1.0
   # Stop when the predicted CoM is this close to the goal or the goal line, m. Ours (task: 5–10 cm).
   goal_tolerance: 0.05

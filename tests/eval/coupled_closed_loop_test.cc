@@ -114,14 +114,13 @@ void expect_course(const std::string& terrain, const std::string& map, const Bar
 // 50 course x seed runs crossed; highest touch-downs flat 0.00, gap25 0.67, stones 0.45, pallet
 // 0.01, stairs 0.00).
 
-// Flat ground at the default command (coupled.horizon.speed 0.25 m/s, issue 27), the fastest
+// Flat ground at the default command (coupled.horizon.speed 0.2 m/s, issue 27), the fastest
 // walk: at every seed it crosses at a walking speed (the paper's: first lift-off to last
-// touch-down, measured on the simulated CoM) of at least 18 cm/s, within what the WBC can do: no
+// touch-down, measured on the simulated CoM) of at least 14 cm/s, within what the WBC can do: no
 // torque-limit or friction-cone violation and no joint above its 12 rad/s measured, the swing
 // feet within 1 cm RMS of their reference. Measured at seeds 1-20 (`quadstep bench --course flat
-// --seeds 1,...,20`): walking speed median 0.201, 0.173-0.214 m/s; swing RMS 0.5 cm; joint speed
-// at most 9.2 rad/s. (The planner following a command it can reach: CoupledPlanner.
-// PlansFlatGroundAtTheCommandedSpeed.)
+// --seeds 1,...,20`): walking speed median 0.161, 0.143-0.17 m/s; swing RMS 0.4 cm; joint speed
+// at most 7.4 rad/s. (The command feedback: CoupledPlanner.PlansFlatGroundAtTheCommandedSpeed.)
 TEST(CoupledClosedLoop, WalksFlatGroundFastWithinTheLimits) {
   const eval::BenchCourse c = bench_course("flat");
   for (const int seed : kSeeds) {
@@ -130,7 +129,7 @@ TEST(CoupledClosedLoop, WalksFlatGroundFastWithinTheLimits) {
     const eval::RunMetrics& m = r.result.metrics;
     EXPECT_TRUE(r.crossed(goal_margin())) << name << ": " << r.verdict(goal_margin());
     expect_every_foot_stepped(r, name);
-    EXPECT_GE(m.walking_speed, 0.18) << name;
+    EXPECT_GE(m.walking_speed, 0.14) << name;
     EXPECT_EQ(m.torque_limit_violations, 0) << name;
     EXPECT_EQ(m.friction_cone_violations, 0) << name;
     EXPECT_EQ(m.joint_speed_violations, 0) << name << ": max " << m.max_joint_speed << " rad/s";

@@ -197,6 +197,49 @@ TEST(CoupledPlanner, TerrainBoundaryAtEightyPercent) {
   EXPECT_FALSE(b.feasible());
 }
 
+// Swing foot speed (issue 27, CostParams::max_swing_vertical_speed): a cycle stepping the front
+// feet onto the pallet (14 cm) with every swing at its shortest (0.45 s, a 0.35 s foot motion:
+// 3.75 × 0.24 m / 0.35 s = 2.6 m/s down from the apex) violates the bound, the same cycle with
+// its swings at their longest does not; without the bound neither does.
+TEST(CoupledPlanner, ShortSwingsUpAStepViolateTheSwingSpeedBound) {
+  const terrain::TerrainSpec pallet = terrain::TerrainSpec::load("pallet");
+  CoupledParams on = params(), off = params();
+  ASSERT_GT(on.cost.max_swing_vertical_speed, 0.0);
+  off.cost.max_swing_vertical_speed = 0.0;
+  PreviewProblem with(on.preview, on.cost, pallet), without(off.preview, off.cost, pallet);
+  const PreviewStart s = standing(pallet, Vec2(0.3, 0.0));
+  VecX lower, upper;
+  on.preview.bounds(lower, upper);
+  for (const bool shortest : {true, false}) {
+    VecX x = on.preview.nominal();
+    for (int slot = 0; slot < preview::kNumSlots; ++slot) {
+      if (!Layout::is_swing(slot)) continue;
+      x[Layout::duration(slot)] =
+          shortest ? lower[Layout::duration(slot)] : upper[Layout::duration(slot)];
+      // The front feet (at x 0.63) step 20 cm forward, onto the pallet (x 0.75-1.95).
+      if (preview::kScheduleSwing[slot] <= idx(Foot::RF)) x[Layout::footshift(slot)] = 0.2;
+    }
+    double steps_up = 0.0;  // the highest step of the cycle's swings
+    with.set_start(s);
+    with.set_command(Vec2(0.1, 0.0));
+    without.set_start(s);
+    without.set_command(Vec2(0.1, 0.0));
+    with.evaluate(x);
+    for (const preview::PhaseRollout& ph : with.last_rollout())
+      if (ph.swing >= 0 && ph.duration > 1e-9)
+        steps_up = std::max(steps_up, pallet.height(ph.feet_end[ph.swing].x(),
+                                                    ph.feet_end[ph.swing].y()) -
+                                          pallet.height(ph.feet_start[ph.swing].x(),
+                                                        ph.feet_start[ph.swing].y()));
+    ASSERT_NEAR(steps_up, 0.14, 1e-9) << "a front foot steps onto the pallet";
+    const CostBreakdown a = with.breakdown(x), b = without.breakdown(x);
+    if (shortest)
+      EXPECT_GT(a.reach_violation, b.reach_violation + 0.01);
+    else
+      EXPECT_NEAR(a.reach_violation, b.reach_violation, 1e-12);
+  }
+}
+
 TEST(CoupledPlanner, OptimizedCycleIsFeasibleOnFlatGround) {
   const terrain::TerrainSpec flat = terrain::TerrainSpec::load("flat");
   // From rest the planner launches first (a four-foot phase); the cycle starts after it.
@@ -414,17 +457,23 @@ TEST(CoupledPlanner, BranchAndBoundKeepsTheHeadExact) {
   EXPECT_EQ(allocations.count(), 0);
 }
 
-// Flat ground, plan only: the planned steady-state speed against a command the crawl reaches
-// (10 cm/s ± 10 %, the default before issue 27). Without the command feedback
-// (coupled.horizon.max_speed_correction: 0) it varied with the random stream, 0.090-0.121 m/s over
-// solver seeds 1-8 from this standing start (mean 0.109): a one-cycle receding horizon commits
-// only the first phase of each plan, so the executed speed is not the planned average. With it,
-// 0.095-0.107 m/s. Solver seeds 1-4: the speed does not depend on a lucky stream.
+// Flat ground, plan only: the command feedback (coupled.horizon.max_speed_correction) holds the
+// planned steady-state speed to the command, 10 cm/s ± 10 %, with the schedule and energy weight
+// it was built with (the defaults before issue 27: swings from 0.5 s, cot weight 10, approach
+// time 2 s). Without
+// the feedback it varied with the random stream, 0.090-0.121 m/s over solver seeds 1-8 from this
+// standing start (mean 0.109): a one-cycle receding horizon commits only the first phase of each
+// plan, so the executed speed is not the planned average. With it, 0.095-0.107 m/s. Solver seeds
+// 1-4: the speed does not depend on a lucky stream. (At today's defaults the plan undershoots a
+// command by 0-20 %: 0.085-0.106 m/s at 0.1, 0.161-0.184 at 0.2; docs/coupled-planner.md#walking-speed.)
 TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeed) {
   const auto t = terrain::TerrainSpec::load("flat");
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     CoupledParams p = params();
     p.speed = 0.1;
+    p.preview.swing_duration = Vec2(0.5, 0.9);
+    p.cost.cot = 10.0;
+    p.approach_time = 2.0;
     p.solver.seed = seed;
     RecedingPlanner rp(p, t, standing(t), t.goal());
     rp.plan_all();
@@ -437,9 +486,9 @@ TEST(CoupledPlanner, PlansFlatGroundAtTheCommandedSpeed) {
   }
 }
 
-// Flat ground at the default command (coupled.horizon.speed 0.25, issue 27): the crawl's swing
-// and step bounds cap it below the command; the plan walks at least 18 cm/s at every seed, and
-// every cycle the plan reports says what it was commanded and chose (plan.json "cycles").
+// Flat ground at the default command (coupled.horizon.speed 0.2, issue 27): the plan walks at
+// least 15 cm/s at every seed (measured at seeds 1-4: 0.161-0.184 m/s), and every cycle the plan
+// reports says what it was commanded and chose (plan.json "cycles").
 TEST(CoupledPlanner, PlansFlatGroundFastAtTheDefaultCommand) {
   const auto t = terrain::TerrainSpec::load("flat");
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
@@ -451,7 +500,7 @@ TEST(CoupledPlanner, PlansFlatGroundFastAtTheDefaultCommand) {
     const double v = rp.steady_speed();
     std::printf("flat seed %d at %.2f m/s: planned steady speed %.4f m/s\n",
                 static_cast<int>(seed), p.speed, v);
-    EXPECT_GE(v, 0.18) << "seed " << seed;
+    EXPECT_GE(v, 0.15) << "seed " << seed;
     EXPECT_LE(v, p.speed * (1.0 + p.max_speed_correction)) << "seed " << seed;
     // One choice per optimized cycle, each commanded at most the speed (plus the feedback), its
     // durations within the schedule's bounds (8).

@@ -1,6 +1,7 @@
 #include "quadstep/planners/coupled/params.h"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 
 #include "quadstep/core/error.h"
@@ -32,6 +33,9 @@ CoupledParams CoupledParams::from_config(const Config& cfg, robot::RobotModel& m
   p.cost.reach_box = Vec2(reach[0], reach[1]);
   p.cost.hfe_margin = cfg.get<double>(c + "reach_constraint.hfe_margin");
   p.cost.swing_hfe_margin = cfg.get<double>(c + "reach_constraint.swing_hfe_margin");
+  p.cost.max_swing_vertical_speed =
+      cfg.get_in(c + "reach_constraint.max_swing_vertical_speed", 0.0,
+                 std::numeric_limits<double>::infinity());
   p.cost.shin_length = cfg.get_positive(c + "shin_constraint.length");
   p.cost.shin_step = cfg.get_positive(c + "shin_constraint.step");
   p.cost.shin_clearance = cfg.get_positive(c + "shin_constraint.clearance");

@@ -305,6 +305,18 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
       if (below > 0.0) reach_v2 += below * below;
       if (above > 0.0) reach_v2 += above * above;
     };
+    // Swing foot speed (ours, issue 27): the path's vertical speed peaks at 3.75·H/T (a rest-to-
+    // rest quintic over each half, T the foot's motion time) for H from the lower end point to
+    // the apex (the configured step height above the higher one); above max_swing_vertical_speed
+    // the hydraulic knee passes its 12 rad/s (measured: a 0.3 s swing down the pallet drove the
+    // KFE to 14.7 rad/s). A reach violation of the path the foot could not cover in time, m.
+    if (ph.swing >= 0 && t_move > 1e-9 && c_.max_swing_vertical_speed > 0.0) {
+      const Vec3 d = feet3[ph.swing] - liftoff;
+      const double dxy = d.head<2>().norm();
+      const double h = std::abs(d.z()) + p_.step_height * dxy / std::max(std::hypot(dxy, d.z()), 1e-9);
+      const double excess = 3.75 * h - c_.max_swing_vertical_speed * t_move;
+      if (excess > 0.0) reach_v2 += excess * excess;
+    }
     // The swing leg along its path (the plan::SwingTrajectory append_phase builds, with the
     // configured step height) at fractions of the swing, with the trunk between its phase-start
     // and phase-end poses (CoM xy linear in time, height quintic, attitude cubic).

@@ -46,6 +46,8 @@ struct CostParams {
   double hfe_margin = 0.1;
   // The same for the swing leg along its path (at fractions of the swing), rad (ours).
   double swing_hfe_margin = 0.0;
+  // Peak vertical speed of a swing foot's path, m/s (ours, issue 27; 0 = no bound).
+  double max_swing_vertical_speed = 0.0;
   // Shin keep-out (ours): HyQ's hind knees point forward and its front knees backward, so a
   // hind foot just before a step up (a front foot just after a step down) puts its shin on the
   // edge. Two checks, both terrain_boundary violations:
