@@ -101,7 +101,11 @@ struct DisturbanceOptions {
   }
   // The --set entries, after the user's own (so an option wins over a --set of the same key).
   void append_sets(std::vector<std::string>& sets) const {
-    if (!speed.empty()) sets.push_back("coupled.horizon.speed=" + number(speed, "--speed"));
+    if (!speed.empty()) {
+      if (!(std::stod(number(speed, "--speed")) > 0.0))
+        throw_input_error("--speed", 0, "", "'" + speed + "' is not a positive speed (m/s)");
+      sets.push_back("coupled.horizon.speed=" + speed);
+    }
     if (!estimator.empty()) {
       if (estimator != "truth" && estimator != "ekf")
         throw_input_error("--estimator", 0, "",
