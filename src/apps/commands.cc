@@ -796,6 +796,11 @@ void add_bench(CLI::App& app) {
     }
     std::printf("\n%-16s %-9s %-9s %10s %12s %12s %12s\n", "course", "planner", "crossed",
                 "max cost", "walk med m/s", "plan med ms", "plan max ms");
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
     std::string md_rows;
     for (const auto& c : courses) {
       std::string name = c.terrain;
@@ -804,11 +809,6 @@ void add_bench(CLI::App& app) {
       std::string per_course;
       for (const auto& p : planners) {
         Row& row = rows[{c.name, p}];
-        auto median = [](std::vector<double> v) {
-          if (v.empty()) return 0.0;
-          std::sort(v.begin(), v.end());
-          return v[v.size() / 2];
-        };
         std::printf("%-16s %-9s %3d of %-3d %10.3f %12.3f %12.0f %12.0f\n", c.terrain.c_str(),
                     p.c_str(), row.crossed, row.n, row.worst, median(row.walking),
                     median(row.medians), row.plan_max);

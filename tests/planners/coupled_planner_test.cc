@@ -502,8 +502,8 @@ TEST(CoupledPlanner, PlansFlatGroundFastAtTheDefaultCommand) {
                 static_cast<int>(seed), p.speed, v);
     EXPECT_GE(v, 0.15) << "seed " << seed;
     EXPECT_LE(v, p.speed * (1.0 + p.max_speed_correction)) << "seed " << seed;
-    // One choice per optimized cycle, each commanded at most the speed (plus the feedback), its
-    // durations within the schedule's bounds (8).
+    // One choice per optimized cycle (on flat ground every cycle is feasible), each commanded at
+    // most the speed (plus the feedback), its durations within the schedule's bounds (8).
     ASSERT_EQ(rp.cycle_choices().size(), rp.cycle_seconds().size()) << "seed " << seed;
     for (const CycleChoice& c : rp.cycle_choices()) {
       EXPECT_LE(c.command_speed, p.speed * (1.0 + p.max_speed_correction) + 1e-12);

@@ -313,7 +313,8 @@ double PreviewProblem::cost_rest(PartialCost& pc) const {
     if (ph.swing >= 0 && t_move > 1e-9 && c_.max_swing_vertical_speed > 0.0) {
       const Vec3 d = feet3[ph.swing] - liftoff;
       const double dxy = d.head<2>().norm();
-      const double h = std::abs(d.z()) + p_.step_height * dxy / std::max(std::hypot(dxy, d.z()), 1e-9);
+      const double h =
+          std::abs(d.z()) + p_.step_height * dxy / std::max(std::hypot(dxy, d.z()), 1e-9);
       const double excess = 3.75 * h - c_.max_swing_vertical_speed * t_move;
       if (excess > 0.0) reach_v2 += excess * excess;
     }

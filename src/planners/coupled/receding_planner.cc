@@ -234,8 +234,6 @@ bool RecedingPlanner::step() {
     last_cycle_ = std::move(slow);
   }
   const CycleResult& res = last_cycle_;
-  double kept_scale = 1.0;
-  if (res.retried) kept_scale = res.feasible ? (res.work.slow_cycles > 1 ? 0.0 : 0.5) : 0.0;
   cycle_seconds_.push_back(res.seconds);
   cycle_evals_.push_back(res.evaluations);
   work_.add(res.work);
@@ -274,8 +272,8 @@ bool RecedingPlanner::step() {
   CycleChoice choice;
   choice.t = state_.t;
   choice.command_speed = command_along_;
-  choice.command_scale = kept_scale;
-  choice.feasible = true;
+  // The cautious cycles (above) that were needed: none, the half-speed one, or both.
+  choice.command_scale = !res.retried ? 1.0 : (res.work.slow_cycles > 1 ? 0.0 : 0.5);
   for (int i = 0; i < kNumSlots; ++i) {
     choice.durations[i] = ro[i].duration;
     choice.cycle_duration += ro[i].duration;

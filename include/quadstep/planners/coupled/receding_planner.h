@@ -17,15 +17,14 @@ namespace quadstep::planners::coupled {
 // A committed touch-down (for reports and tests).
 using Touchdown = plan::PlannedTouchdown;
 
-// What one optimized cycle chose (issue 27: the commanded speed a user gives and what the planner
-// made of it): the command along the course after the slow-down at the goal and the command
+// What one feasible optimized cycle chose (issue 27: the commanded speed a user gives and what the
+// planner made of it; an infeasible cycle commits nothing and has no record): the command along the course after the slow-down at the goal and the command
 // feedback, the speed of the cycle that was kept (0.5 or 0 times the command after an infeasible
 // full-speed one), the durations of the cycle's phases (8), and the planned CoM speed over them.
 struct CycleChoice {
   double t = 0.0;              // start of the cycle (the predicted state's time), s
   double command_speed = 0.0;  // m/s along the course
   double command_scale = 1.0;  // 1, or 0.5 / 0 for the cautious cycles before a hold
-  bool feasible = false;
   std::array<double, preview::kNumSlots> durations{};  // s, in the cycle's slot order
   double cycle_duration = 0.0;                         // their sum, s
   double planned_speed = 0.0;  // planned CoM travel along the course / cycle_duration, m/s
